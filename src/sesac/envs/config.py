@@ -1,0 +1,98 @@
+"""Settings of the two missions, as frozen dataclasses whose defaults are SPEC §2's values."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+from sesac.envs.criteria import MtcmCriterion, PamCriterion
+from sesac.sim.simulation import InitialCondition
+
+
+@dataclass(frozen=True)
+class FlightConfig:
+    """Settings shared by both missions."""
+
+    aircraft: str = "f16"
+    """JSBSim aircraft from the data bundled in the jsbsim wheel"""
+    sim_hz: int = 120
+    """simulation rate [Hz]"""
+    agent_hz: int = 5
+    """agent decision rate [Hz]; must divide sim_hz (the paper does not state its rate)"""
+    window: int = 15
+    """frames stacked into one observation (the paper's 15)"""
+    max_time_s: float = 120.0
+    """time limit of an episode [s]; reaching it truncates the episode"""
+    altitude_floor_km: float = 0.1
+    """below this altitude the episode fails ("ground")"""
+    initial: InitialCondition = field(default_factory=InitialCondition)
+    """the aircraft's initial condition"""
+    target_altitude_ft: float = 500.0
+    """target altitude above mean sea level [ft]"""
+
+    def __post_init__(self) -> None:
+        if self.sim_hz <= 0:
+            raise ValueError(f"sim_hz must be positive, got {self.sim_hz!r}")
+        if self.agent_hz <= 0 or self.sim_hz % self.agent_hz != 0:
+            raise ValueError(f"agent_hz={self.agent_hz!r} must be positive and divide sim_hz={self.sim_hz!r}")
+        if self.window < 1:
+            raise ValueError(f"window must be at least 1, got {self.window!r}")
+        if not self.max_time_s > 0.0:
+            raise ValueError(f"max_time_s must be positive, got {self.max_time_s!r}")
+        if not self.altitude_floor_km >= 0.0:
+            raise ValueError(f"altitude_floor_km must be non-negative, got {self.altitude_floor_km!r}")
+
+    @property
+    def sim_steps_per_action(self) -> int:
+        """Simulation steps per agent step (24 at the defaults)."""
+        return self.sim_hz // self.agent_hz
+
+    @property
+    def max_steps(self) -> int:
+        """Agent steps before the time limit."""
+        return int(round(self.max_time_s * self.agent_hz))
+
+
+@dataclass(frozen=True)
+class PamConfig(FlightConfig):
+    """Precision approach mission: reach a fixed point near the ground (the paper's §4.1.1)."""
+
+    target_distance_km: float = 7.8
+    """horizontal distance from the start to the target, along the initial heading [km]"""
+    criterion: PamCriterion = field(default_factory=PamCriterion)
+    """success criterion at the start (a curriculum may change it while the env lives)"""
+
+    def __post_init__(self) -> None:
+        super().__post_init__()
+        if not self.target_distance_km > 0.0:
+            raise ValueError(f"target_distance_km must be positive, got {self.target_distance_km!r}")
+
+
+@dataclass(frozen=True)
+class MtcmConfig(FlightConfig):
+    """Moving-target chasing mission: get and stay behind a circling aircraft (the paper's §4.1.2)."""
+
+    max_time_s: float = 180.0
+    """time limit of an episode [s] (about 1.2 laps of the target's circle)"""
+    target_distance_km: float = 5.0
+    """horizontal distance from the start to the target's start, along the initial heading [km]"""
+    target_speed_kts: float = 250.0
+    """target's speed [kt]"""
+    target_radius_km: float = 3.0
+    """radius of the target's circle [km]"""
+    target_turn: str = "left"
+    """the target's turn direction: "left" or "right\""""
+    target_heading_offset_deg: float = 0.0
+    """the target's initial course relative to the agent's initial heading [deg]"""
+    criterion: MtcmCriterion = field(default_factory=MtcmCriterion)
+    """success criterion at the start (a curriculum may change it while the env lives)"""
+
+    def __post_init__(self) -> None:
+        super().__post_init__()
+        if not self.target_distance_km > 0.0:
+            raise ValueError(f"target_distance_km must be positive, got {self.target_distance_km!r}")
+        if not self.target_radius_km > 0.0:
+            raise ValueError(f"target_radius_km must be positive, got {self.target_radius_km!r}")
+        if not self.target_speed_kts >= 0.0:
+            raise ValueError(f"target_speed_kts must be non-negative, got {self.target_speed_kts!r}")
+        if self.target_turn not in ("left", "right"):
+            raise ValueError(f"target_turn must be 'left' or 'right', got {self.target_turn!r}")

@@ -1,0 +1,84 @@
+"""The moving-target chasing mission (MTCM): get and stay behind an aircraft circling at 500 ft."""
+
+from __future__ import annotations
+
+import math
+
+from sesac.envs.base import FlightEnv
+from sesac.envs.config import MtcmConfig
+from sesac.envs.rewards import MTCM_CONE_REWARD, distance_reward, in_chase_cone, los_reward
+from sesac.envs.target import CirclingTarget
+from sesac.sim.geometry import RelativeGeometry
+from sesac.sim.simulation import KT_TO_MPS, AircraftState
+
+
+class TargetChaseEnv(FlightEnv):
+    """Chase a target aircraft flying a horizontal circle until the agent holds the cone behind it.
+
+    ## Target
+    A kinematic aircraft at 500 ft MSL, starting 5.0 km ahead of the agent (horizontal) on the
+    agent's heading, flying a 3 km circle at 250 kt, turning left (all settings of
+    :class:`sesac.envs.config.MtcmConfig`).
+
+    ## Observation
+    As PAM (15 × 18 frames); AA is the angle between the target's tail direction and the line
+    from the target to the agent (0 straight behind), HCA the angle between the agent's heading
+    and the target's course.
+
+    ## Action
+    As PAM.
+
+    ## Rewards (``info["reward/<term>"]``)
+    - ``distance``: D_{t−1} − D_t in km, every step.
+    - ``los``: 0.3·exp(−½((P−θ)/3°)²) + 0.3·exp(−½((H−ψ)/3°)²), every step.
+    - ``cone``: +100 on every step with D < d, AA < a and HCA < a (the criterion's d and a).
+    - ``failure``: −100 below 0.1 km altitude, when AA > 90° (the agent has overtaken the target),
+      or when the simulation diverges.
+
+    ## Episode end
+    Terminated on success (``hold_steps`` = 5 cone steps in a row) or failure; truncated at
+    ``max_time_s`` (180 s: 900 steps at 5 Hz).
+
+    ## Version history
+    - v0: first version.
+    """
+
+    reward_terms = ("distance", "los", "cone", "failure")
+    mission = "mtcm"
+
+    def __init__(self, config: MtcmConfig | None = None, simulation=None) -> None:
+        self._hold = 0
+        super().__init__(config or MtcmConfig(), simulation)
+
+    def _make_target(self) -> CirclingTarget:
+        cfg = self.config
+        heading = math.radians(cfg.initial.heading_deg)
+        d = cfg.target_distance_km * 1000.0
+        return CirclingTarget(
+            start_enu_m=(d * math.sin(heading), d * math.cos(heading), self._target_alt_m),
+            heading_deg=cfg.initial.heading_deg + cfg.target_heading_offset_deg,
+            speed_mps=cfg.target_speed_kts * KT_TO_MPS,
+            radius_m=cfg.target_radius_km * 1000.0,
+            turn=cfg.target_turn,
+        )
+
+    def _mission_reset(self) -> None:
+        self._hold = 0
+
+    def _mission_step(
+        self, previous: RelativeGeometry, geometry: RelativeGeometry, previous_pos: tuple, state: AircraftState
+    ) -> tuple[dict[str, float], bool, str]:
+        inside = in_chase_cone(geometry.distance_km, geometry.aa_rad, geometry.hca_rad, self._criterion)
+        self._hold = self._hold + 1 if inside else 0
+        terms = {
+            "distance": distance_reward(previous.distance_km, geometry.distance_km),
+            "los": los_reward(geometry.los_pitch_rad, state.pitch_rad, geometry.los_heading_rad, state.heading_rad),
+            "cone": MTCM_CONE_REWARD if inside else 0.0,
+            "failure": 0.0,
+        }
+        return terms, self._hold >= self._criterion.hold_steps, ""
+
+    @property
+    def hold_count(self) -> int:
+        """Consecutive steps in the cone so far."""
+        return self._hold

@@ -1,0 +1,121 @@
+"""The 18 observation features (the paper's Table 1), their scales, and the frame window."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from sesac.sim.geometry import RelativeGeometry, wrap_angle
+from sesac.sim.simulation import AircraftState
+
+FEATURES = ("z", "phi", "theta", "psi", "u", "v", "w", "p", "q", "r", "Dx", "Dy", "Dz", "D", "P", "H", "AA", "HCA")
+"""Feature order of a frame."""
+
+ALTITUDE_SCALE_KM = 10.0
+"""z is altitude in km divided by this (25,000 ft -> 0.76)"""
+SPEED_SCALE_MPS = 300.0
+"""u, v, w are body velocities in m/s divided by this (300 kt -> 0.51)"""
+DISTANCE_SCALE_KM = 10.0
+"""Dx, Dy, Dz and D are in km divided by this (PAM's start: D -> 1.08)"""
+# Angles (phi, theta, psi, P, H, AA, HCA) are in radians, wrapped to (-pi, pi]; rates in rad/s.
+
+FEATURE_SCALES = {
+    "z": "altitude [km] / 10",
+    "phi": "roll [rad]",
+    "theta": "pitch [rad]",
+    "psi": "heading [rad], wrapped to (-pi, pi]",
+    "u": "body x velocity [m/s] / 300",
+    "v": "body y velocity [m/s] / 300",
+    "w": "body z velocity [m/s] / 300",
+    "p": "roll rate [rad/s]",
+    "q": "pitch rate [rad/s]",
+    "r": "yaw rate [rad/s]",
+    "Dx": "target minus agent, east [km] / 10",
+    "Dy": "target minus agent, north [km] / 10",
+    "Dz": "target minus agent, up [km] / 10",
+    "D": "3D distance [km] / 10",
+    "P": "pitch angle to the target (line-of-sight elevation) [rad]",
+    "H": "heading angle to the target (line-of-sight azimuth) [rad]",
+    "AA": "aspect angle [rad], in [0, pi]",
+    "HCA": "heading cross angle [rad], in [0, pi]",
+}
+"""What each feature is and how it is scaled: the one place that says it."""
+
+
+_PI = float(np.float32(np.pi))
+FEATURE_BOUNDS = {
+    "z": (-1.0, 4.0),
+    "phi": (-_PI, _PI),
+    "theta": (-_PI / 2, _PI / 2),
+    "psi": (-_PI, _PI),
+    "u": (-6.0, 6.0),
+    "v": (-6.0, 6.0),
+    "w": (-6.0, 6.0),
+    "p": (-20.0, 20.0),
+    "q": (-20.0, 20.0),
+    "r": (-20.0, 20.0),
+    "Dx": (-100.0, 100.0),
+    "Dy": (-100.0, 100.0),
+    "Dz": (-100.0, 100.0),
+    "D": (0.0, 200.0),
+    "P": (-_PI / 2, _PI / 2),
+    "H": (-_PI, _PI),
+    "AA": (0.0, _PI),
+    "HCA": (0.0, _PI),
+}
+"""Bounds of each scaled feature: the sanity bounds of :mod:`sesac.sim.properties` scaled
+(a state outside them ends the episode as diverged), angles by definition, and distances up
+to 1,000 km, which no episode's time limit lets the aircraft reach."""
+
+
+def observation_bounds(window: int) -> tuple[np.ndarray, np.ndarray]:
+    """Low and high arrays of shape (window, 18) for the observation space."""
+    low = np.array([FEATURE_BOUNDS[f][0] for f in FEATURES], dtype=np.float32)
+    high = np.array([FEATURE_BOUNDS[f][1] for f in FEATURES], dtype=np.float32)
+    return np.tile(low, (window, 1)), np.tile(high, (window, 1))
+
+
+def frame(state: AircraftState, geometry: RelativeGeometry) -> list[float]:
+    """The 18 scaled features of one time step, in :data:`FEATURES` order."""
+    return [
+        state.position_enu_m[2] / (1000.0 * ALTITUDE_SCALE_KM),
+        wrap_angle(state.roll_rad),
+        state.pitch_rad,
+        wrap_angle(state.heading_rad),
+        state.u_mps / SPEED_SCALE_MPS,
+        state.v_mps / SPEED_SCALE_MPS,
+        state.w_mps / SPEED_SCALE_MPS,
+        state.p_radps,
+        state.q_radps,
+        state.r_radps,
+        geometry.dx_km / DISTANCE_SCALE_KM,
+        geometry.dy_km / DISTANCE_SCALE_KM,
+        geometry.dz_km / DISTANCE_SCALE_KM,
+        geometry.distance_km / DISTANCE_SCALE_KM,
+        geometry.los_pitch_rad,
+        geometry.los_heading_rad,
+        geometry.aa_rad,
+        geometry.hca_rad,
+    ]
+
+
+class FrameWindow:
+    """The last ``length`` frames, oldest first; filled with the first frame at reset."""
+
+    def __init__(self, length: int, n_features: int = len(FEATURES)) -> None:
+        self._frames = np.zeros((length, n_features), dtype=np.float32)
+
+    def reset(self, first: list[float]) -> np.ndarray:
+        """Fill the window with ``first`` and return a copy of it."""
+        self._frames[:] = np.asarray(first, dtype=np.float32)
+        return self._frames.copy()
+
+    def push(self, newest: list[float]) -> np.ndarray:
+        """Drop the oldest frame, append ``newest``, and return a copy of the window."""
+        self._frames[:-1] = self._frames[1:]
+        self._frames[-1] = newest
+        return self._frames.copy()
+
+    @property
+    def newest(self) -> np.ndarray:
+        """The newest frame (a view)."""
+        return self._frames[-1]

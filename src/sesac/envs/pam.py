@@ -1,0 +1,67 @@
+"""The precision approach mission (PAM): reach a fixed point 7.8 km away at 500 ft."""
+
+from __future__ import annotations
+
+import math
+
+from sesac.envs.base import FlightEnv
+from sesac.envs.config import PamConfig
+from sesac.envs.rewards import PAM_SUCCESS_REWARD, distance_reward, pam_success
+from sesac.envs.target import FixedTarget
+from sesac.sim.geometry import RelativeGeometry, segment_closest_distance
+from sesac.sim.simulation import AircraftState
+
+
+class PrecisionApproachEnv(FlightEnv):
+    """Fly from straight and level flight at 25,000 ft into a sphere around a point near the ground.
+
+    ## Observation
+    ``Box((15, 18), float32)`` with the bounds of ``FEATURE_BOUNDS``: the last 15 frames, oldest first, of the 18 features
+    ``z, phi, theta, psi, u, v, w, p, q, r, Dx, Dy, Dz, D, P, H, AA, HCA`` scaled as
+    :data:`sesac.envs.observation.FEATURE_SCALES` says. For this fixed target, AA is the angle
+    between the agent's velocity and the line of sight, and HCA the angle between its heading
+    and the line of sight's azimuth.
+
+    ## Action
+    ``Box([-1, -1, 0, -1], [1, 1, 1, 1])``: aileron (stick x), elevator (stick y), throttle,
+    rudder. Values outside are clipped; NaN raises ``ValueError``.
+
+    ## Rewards (``info["reward/<term>"]``)
+    - ``distance``: D_{t−1} − D_t in km, every step (at success, up to the closest approach).
+    - ``success``: +500 when the closest approach along the step is inside the criterion's radius.
+    - ``failure``: −100 below 0.1 km altitude, when AA > 90° (overshoot), or when the simulation diverges.
+
+    ## Episode end
+    Terminated on success or failure; truncated at ``max_time_s`` (120 s: 600 steps at 5 Hz).
+    ``info["is_success"]`` and ``info["failure"]`` are set at the end.
+
+    ## Arguments
+    ``config``: a :class:`sesac.envs.config.PamConfig`.
+
+    ## Version history
+    - v0: first version.
+    """
+
+    reward_terms = ("distance", "success", "failure")
+    mission = "pam"
+
+    def __init__(self, config: PamConfig | None = None, simulation=None) -> None:
+        super().__init__(config or PamConfig(), simulation)
+
+    def _make_target(self) -> FixedTarget:
+        heading = math.radians(self.config.initial.heading_deg)
+        d = self.config.target_distance_km * 1000.0
+        return FixedTarget((d * math.sin(heading), d * math.cos(heading), self._target_alt_m))
+
+    def _mission_step(
+        self, previous: RelativeGeometry, geometry: RelativeGeometry, previous_pos: tuple, state: AircraftState
+    ) -> tuple[dict[str, float], bool, str]:
+        closest_km = segment_closest_distance(previous_pos, state.position_enu_m, self.target.position_enu_m) / 1000.0
+        success = pam_success(closest_km, self._criterion)
+        reached_km = closest_km if success else geometry.distance_km
+        terms = {
+            "distance": distance_reward(previous.distance_km, reached_km),
+            "success": PAM_SUCCESS_REWARD if success else 0.0,
+            "failure": 0.0,
+        }
+        return terms, success, ""

@@ -1,0 +1,145 @@
+"""Non-learning pilots: a random one, and a scripted pursuit-guidance pilot for each mission.
+
+The scripted pilots read only the observation (its newest frame), like an agent, and act
+through the same four commands, so a success of theirs shows that the mission can be flown
+through the environment's interface. They are references, not baselines to beat by design.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from sesac.envs.observation import ALTITUDE_SCALE_KM, DISTANCE_SCALE_KM, FEATURES, SPEED_SCALE_MPS
+from sesac.sim.geometry import wrap_angle
+
+_I = {name: i for i, name in enumerate(FEATURES)}
+
+
+def _clip(x: float, limit: float = 1.0) -> float:
+    return max(-limit, min(limit, x))
+
+
+@dataclass
+class RandomPilot:
+    """Uniformly random actions from the action space."""
+
+    rng: np.random.Generator
+
+    def act(self, obs: np.ndarray) -> np.ndarray:
+        """A random action, ignoring the observation."""
+        low = np.array([-1.0, -1.0, 0.0, -1.0])
+        return self.rng.uniform(low, 1.0).astype(np.float32)
+
+
+@dataclass(frozen=True)
+class PursuitGains:
+    """Gains of the pursuit pilot (per radian of error, in normalised stick units)."""
+
+    bank_per_heading: float = 2.5
+    """commanded bank per rad of heading error"""
+    max_bank_rad: float = math.radians(70.0)
+    """bank limit"""
+    roll_per_bank: float = 1.5
+    """aileron (roll-rate command) per rad of bank error"""
+    roll_damping: float = 0.3
+    """aileron per rad/s of roll rate"""
+    pitch_per_gamma: float = 2.0
+    """elevator (g command) per rad of flight-path error; negative elevator pulls"""
+    pitch_damping: float = 1.0
+    """elevator per rad/s of pitch rate"""
+
+
+class PursuitPilot:
+    """Pure pursuit of an aim point: bank toward its bearing, pull the flight path onto it.
+
+    For PAM the aim point is the target. For MTCM it is a point ``lead_behind_km`` behind the
+    target along the line of sight and ``lead_above_km`` above it, and the throttle holds the
+    speed near ``chase_speed_mps`` so the agent does not overtake.
+    """
+
+    def __init__(
+        self,
+        mission: str,
+        gains: PursuitGains = PursuitGains(),
+        *,
+        throttle: float = 0.0,
+        lead_behind_km: float = 1.2,
+        lead_above_km: float = 0.15,
+        chase_speed_mps: float = 150.0,
+    ) -> None:
+        if mission not in ("pam", "mtcm"):
+            raise ValueError(f"unknown mission {mission!r}; choose pam or mtcm")
+        self.mission = mission
+        self.gains = gains
+        self.throttle = throttle
+        self.lead_behind_km = lead_behind_km
+        self.lead_above_km = lead_above_km
+        self.chase_speed_mps = chase_speed_mps
+        self.reset()
+
+    def reset(self) -> None:
+        """Forget the target track of the previous episode."""
+        self._last_target = None
+        self._target_velocity = None
+
+    def act(self, obs: np.ndarray, info: dict | None = None) -> np.ndarray:
+        """The action for the newest frame of ``obs``.
+
+        For MTCM, ``info["target_enu_m"]`` of successive steps gives the target's velocity, so the
+        aim point can sit on the target's track behind it; without it the pilot aims back along
+        the line of sight.
+        """
+        f = obs[-1]
+        phi, theta, psi = float(f[_I["phi"]]), float(f[_I["theta"]]), float(f[_I["psi"]])
+        u, v, w = (float(f[_I[k]]) * SPEED_SCALE_MPS for k in ("u", "v", "w"))
+        p, q = float(f[_I["p"]]), float(f[_I["q"]])
+        dx, dy, dz = (float(f[_I[k]]) * DISTANCE_SCALE_KM for k in ("Dx", "Dy", "Dz"))
+        if self.mission == "mtcm" and info is not None and "target_enu_m" in info:
+            position = np.asarray(info["target_enu_m"], dtype=float)
+            if self._last_target is not None and not np.array_equal(position, self._last_target):
+                self._target_velocity = position - self._last_target
+            self._last_target = position
+        if self.mission == "mtcm" and self._target_velocity is not None:
+            tv = self._target_velocity
+            speed = math.hypot(tv[0], tv[1])
+            back = min(self.lead_behind_km, 0.8 * math.hypot(dx, dy))
+            dx -= back * tv[0] / speed
+            dy -= back * tv[1] / speed
+            dz += self.lead_above_km
+        elif self.mission == "mtcm":
+            horizontal = math.hypot(dx, dy)
+            if horizontal > 1e-6:
+                back = min(self.lead_behind_km, 0.8 * horizontal)
+                dx -= back * dx / horizontal
+                dy -= back * dy / horizontal
+            dz += self.lead_above_km
+        aim_heading = math.atan2(dx, dy)
+        aim_pitch = math.atan2(dz, math.hypot(dx, dy))
+        # Flight-path angle from pitch and angle of attack (exact for wings level, fine in turns).
+        gamma = theta - math.atan2(w * math.cos(phi), u)
+        g = self.gains
+        # Close in, the line of sight turns fast: raise the gains as the aim point nears.
+        boost = 1.0 + 1.0 / max(0.2, math.sqrt(dx * dx + dy * dy + dz * dz))
+        heading_error = wrap_angle(aim_heading - psi)
+        bank_cmd = _clip(boost * g.bank_per_heading * heading_error, g.max_bank_rad)
+        aileron = _clip(g.roll_per_bank * (bank_cmd - phi) - g.roll_damping * p)
+        # In a bank, more pull is needed to hold the flight path; divide by cos(bank), bounded.
+        pull = boost * g.pitch_per_gamma * (aim_pitch - gamma) / max(0.3, math.cos(phi))
+        elevator = _clip(-pull + g.pitch_damping * q)
+        throttle = self.throttle
+        if self.mission == "mtcm":
+            speed = math.sqrt(u * u + v * v + w * w)
+            throttle = min(0.49, max(0.0, 0.3 + 0.02 * (self.chase_speed_mps - speed)))
+        return np.array([aileron, elevator, throttle, 0.0], dtype=np.float32)
+
+
+def make_pilot(mission: str, policy: str, seed: int = 0):
+    """A pilot by name: ``random`` or ``scripted``."""
+    if policy == "random":
+        return RandomPilot(np.random.default_rng(seed))
+    if policy == "scripted":
+        return PursuitPilot(mission)
+    raise ValueError(f"unknown policy {policy!r}; choose random or scripted")

@@ -1,0 +1,190 @@
+"""One JSBSim instance: load an aircraft once, reset it to a trimmed initial condition, step it.
+
+The environment owns one :class:`Simulation` for its whole life and resets it with
+``reset_to_initial_conditions`` rather than loading the model again (a model load costs
+tens of milliseconds; a reset and trim a few).
+"""
+
+from __future__ import annotations
+
+import math
+import os
+from dataclasses import dataclass
+from functools import lru_cache
+from typing import NamedTuple
+
+import jsbsim
+
+from sesac.sim import properties as prop
+
+FT_TO_M = 0.3048
+KT_TO_MPS = 1852.0 / 3600.0
+# WGS-84, for the local tangent plane at the start point.
+_EARTH_A_M = 6_378_137.0
+_EARTH_E2 = 6.69437999014e-3
+
+
+@lru_cache(maxsize=4)
+def available_aircraft(root_dir: str | None = None) -> tuple[str, ...]:
+    """Names of the aircraft in a JSBSim data folder (default: the data inside the jsbsim wheel)."""
+    root = root_dir or jsbsim.get_default_root_dir()
+    folder = os.path.join(root, "aircraft")
+    names = []
+    for name in sorted(os.listdir(folder)):
+        if os.path.isfile(os.path.join(folder, name, f"{name}.xml")):
+            names.append(name)
+    return tuple(names)
+
+
+@dataclass(frozen=True)
+class InitialCondition:
+    """Where and how the aircraft starts: straight and level flight, trimmed (SPEC §2)."""
+
+    altitude_ft: float = 25_000.0
+    """altitude above mean sea level [ft]"""
+    true_airspeed_kts: float = 300.0
+    """true airspeed [kt] (``ic/vt-kts``; ``ic/vc-kts`` would mean calibrated airspeed, Mach 1 here)"""
+    heading_deg: float = 0.0
+    """true heading [deg]; the missions place their target along it"""
+    lat_deg: float = 37.0
+    """latitude of the start point [deg]"""
+    lon_deg: float = 127.0
+    """longitude of the start point [deg]"""
+
+    def __post_init__(self) -> None:
+        if not self.altitude_ft > 0.0:
+            raise ValueError(f"altitude_ft must be positive, got {self.altitude_ft!r}")
+        if not self.true_airspeed_kts > 0.0:
+            raise ValueError(f"true_airspeed_kts must be positive, got {self.true_airspeed_kts!r}")
+
+
+class AircraftState(NamedTuple):
+    """The aircraft's state in the project's units: metres, m/s, radians, rad/s."""
+
+    position_enu_m: tuple[float, float, float]
+    velocity_enu_mps: tuple[float, float, float]
+    roll_rad: float
+    pitch_rad: float
+    heading_rad: float
+    u_mps: float
+    v_mps: float
+    w_mps: float
+    p_radps: float
+    q_radps: float
+    r_radps: float
+    sim_time_s: float
+
+
+class Simulation:
+    """A JSBSim flight dynamics model of one aircraft, stepped at ``sim_hz``."""
+
+    def __init__(self, aircraft: str = "f16", sim_hz: int = 120, root_dir: str | None = None) -> None:
+        if sim_hz <= 0:
+            raise ValueError(f"sim_hz must be positive, got {sim_hz!r}")
+        root = root_dir or jsbsim.get_default_root_dir()
+        known = available_aircraft(root)
+        if aircraft not in known:
+            raise ValueError(f"unknown aircraft {aircraft!r}; the JSBSim data has: {', '.join(known)}")
+        self.aircraft = aircraft
+        self.sim_hz = sim_hz
+        self._fdm = jsbsim.FGFDMExec(root, None)
+        self._fdm.set_debug_level(0)
+        if not self._fdm.load_model(aircraft):
+            raise ValueError(f"JSBSim could not load aircraft {aircraft!r}")
+        self._fdm.set_dt(1.0 / sim_hz)
+        self._initialized = False
+        self._lat0_rad = 0.0
+        self._lon0_rad = 0.0
+        self._m_per_rad_lat = 1.0
+        self._m_per_rad_lon = 1.0
+
+    @property
+    def fdm(self) -> jsbsim.FGFDMExec:
+        """The underlying ``FGFDMExec``, for properties the wrapper does not cover."""
+        return self._fdm
+
+    def __getitem__(self, name: str) -> float:
+        return self._fdm[name]
+
+    def __setitem__(self, name: str, value: float) -> None:
+        self._fdm[name] = value
+
+    def reset(self, ic: InitialCondition, seed: int = 0) -> None:
+        """Put the aircraft at ``ic``, engine running, gear up, and trim it.
+
+        Raises ``RuntimeError`` if JSBSim cannot trim the aircraft there.
+        """
+        fdm = self._fdm
+        fdm[prop.random_seed.name] = float(seed)
+        fdm[prop.ic_altitude_sl_ft.name] = ic.altitude_ft
+        fdm[prop.ic_true_airspeed_kts.name] = ic.true_airspeed_kts
+        fdm[prop.ic_heading_deg.name] = ic.heading_deg
+        fdm[prop.ic_roll_deg.name] = 0.0
+        fdm[prop.ic_flight_path_deg.name] = 0.0
+        fdm[prop.ic_lat_deg.name] = ic.lat_deg
+        fdm[prop.ic_lon_deg.name] = ic.lon_deg
+        for p in prop.ACTION_PROPERTIES:
+            fdm[p.name] = 0.0
+        if self._initialized:
+            fdm.reset_to_initial_conditions(0)
+        else:
+            if not fdm.run_ic():
+                raise RuntimeError("JSBSim failed to apply the initial condition")
+            self._initialized = True
+        fdm[prop.engine_running.name] = -1
+        fdm[prop.gear_cmd.name] = 0.0
+        try:
+            fdm[prop.do_trim.name] = 1
+        except Exception as exc:  # JSBSim raises its own TrimFailureException type
+            raise RuntimeError(f"JSBSim could not trim {self.aircraft} at {ic}: {exc}") from exc
+        lat0 = math.radians(fdm[prop.lat_geod_deg.name])
+        self._lat0_rad = lat0
+        self._lon0_rad = math.radians(fdm[prop.lon_gc_deg.name])
+        s2 = math.sin(lat0) ** 2
+        # Meridional and prime-vertical radii of curvature.
+        self._m_per_rad_lat = _EARTH_A_M * (1.0 - _EARTH_E2) / (1.0 - _EARTH_E2 * s2) ** 1.5
+        self._m_per_rad_lon = _EARTH_A_M / math.sqrt(1.0 - _EARTH_E2 * s2) * math.cos(lat0)
+
+    def set_controls(self, aileron: float, elevator: float, throttle: float, rudder: float) -> None:
+        """Set the four control commands (normalised, see :mod:`sesac.sim.properties`)."""
+        fdm = self._fdm
+        fdm["fcs/aileron-cmd-norm"] = aileron
+        fdm["fcs/elevator-cmd-norm"] = elevator
+        fdm["fcs/throttle-cmd-norm"] = throttle
+        fdm["fcs/rudder-cmd-norm"] = rudder
+
+    def advance(self, sim_steps: int) -> bool:
+        """Run ``sim_steps`` steps; False if JSBSim stopped or raised (a diverged simulation)."""
+        run = self._fdm.run
+        try:
+            for _ in range(sim_steps):
+                if not run():
+                    return False
+        except Exception:  # a diverged model can make JSBSim throw; the env reports it as a failure
+            return False
+        return True
+
+    def state(self) -> AircraftState:
+        """Read the aircraft's state, converted to the project's units and the ENU frame."""
+        fdm = self._fdm
+        north = (math.radians(fdm["position/lat-geod-deg"]) - self._lat0_rad) * self._m_per_rad_lat
+        east = (math.radians(fdm["position/long-gc-deg"]) - self._lon0_rad) * self._m_per_rad_lon
+        up = fdm["position/h-sl-ft"] * FT_TO_M
+        return AircraftState(
+            (east, north, up),
+            (
+                fdm["velocities/v-east-fps"] * FT_TO_M,
+                fdm["velocities/v-north-fps"] * FT_TO_M,
+                -fdm["velocities/v-down-fps"] * FT_TO_M,
+            ),
+            fdm["attitude/phi-rad"],
+            fdm["attitude/theta-rad"],
+            fdm["attitude/psi-rad"],
+            fdm["velocities/u-fps"] * FT_TO_M,
+            fdm["velocities/v-fps"] * FT_TO_M,
+            fdm["velocities/w-fps"] * FT_TO_M,
+            fdm["velocities/p-rad_sec"],
+            fdm["velocities/q-rad_sec"],
+            fdm["velocities/r-rad_sec"],
+            fdm["simulation/sim-time-sec"],
+        )

@@ -1,0 +1,107 @@
+"""The registered environments over real JSBSim: API checks, determinism, initial condition, bad input."""
+
+import math
+
+import gymnasium as gym
+import numpy as np
+import pytest
+from gymnasium.utils.env_checker import check_env
+
+import sesac.envs
+from sesac.envs import ENV_IDS, MtcmCriterion, PamCriterion
+
+MISSIONS = sorted(ENV_IDS)
+
+
+@pytest.mark.parametrize("env_id", sorted(ENV_IDS.values()))
+def test_check_env(env_id):
+    env = gym.make(env_id)
+    check_env(env.unwrapped, skip_render_check=True)
+    env.close()
+
+
+@pytest.mark.parametrize("mission", MISSIONS)
+def test_same_seed_same_actions_same_observations(mission):
+    actions = np.random.default_rng(3).uniform([-1, -1, 0, -1], [1, 1, 1, 1], size=(60, 4)).astype(np.float32)
+
+    def rollout(env):
+        obs, _ = env.reset(seed=7)
+        out = [obs]
+        for a in actions:
+            obs, reward, terminated, truncated, _ = env.step(a)
+            out.append(obs)
+            if terminated or truncated:
+                break
+        return np.stack(out)
+
+    a_env, b_env = sesac.envs.make(mission), sesac.envs.make(mission)
+    first = rollout(a_env)
+    assert np.array_equal(first, rollout(b_env))
+    # The same JSBSim instance, reset again, flies the same flight.
+    assert np.array_equal(first, rollout(a_env))
+
+
+def test_initial_condition_pam():
+    env = sesac.envs.make("pam")
+    _, info = env.reset(seed=0)
+    sim = env.unwrapped.sim
+    assert sim["position/h-sl-ft"] == pytest.approx(25_000, abs=1)
+    assert sim["velocities/vt-fps"] * 3600 / 6076.12 == pytest.approx(300, abs=1)
+    assert sim["velocities/mach"] == pytest.approx(0.5, abs=0.02)
+    assert abs(sim["attitude/phi-deg"]) < 1
+    assert info["distance_km"] == pytest.approx(10.8, abs=0.01)
+    # Trimmed: ten seconds with the trim controls hold the altitude (without a trim it would dive).
+    for _ in range(50):
+        _, _, terminated, _, _ = env.step(np.array([0.0, 0.0, sim["fcs/throttle-cmd-norm"], 0.0], dtype=np.float32))
+        assert not terminated
+    assert sim["position/h-sl-ft"] == pytest.approx(25_000, abs=300)
+
+
+def test_initial_condition_mtcm():
+    env = sesac.envs.make("mtcm")
+    _, info = env.reset(seed=0)
+    assert info["aa_deg"] == pytest.approx(56.2, abs=0.5)
+    assert math.hypot(*info["target_enu_m"][:2]) == pytest.approx(5000, abs=1)
+
+
+@pytest.mark.parametrize("mission", MISSIONS)
+def test_scripted_pilot_succeeds_at_the_final_criterion(mission):
+    from sesac.fly import fly_episode
+    from sesac.pilots import PursuitPilot
+
+    env = sesac.envs.make(mission)
+    assert env.unwrapped.criterion == sesac.envs.final_criterion(mission)
+    pilot = PursuitPilot(mission)
+    record = fly_episode(env, pilot.act, seed=0)
+    assert record.is_success, record.failure
+    assert record.score >= 490.0
+
+
+def test_criterion_can_be_set_and_read_back_through_the_wrappers():
+    env = sesac.envs.make("pam")
+    env.unwrapped.set_criterion(PamCriterion(2.0))
+    assert env.unwrapped.criterion.radius_km == 2.0
+    mtcm = sesac.envs.make("mtcm")
+    mtcm.unwrapped.set_criterion(MtcmCriterion(3.5, 45.0))
+    assert mtcm.unwrapped.criterion == MtcmCriterion(3.5, 45.0, 5)
+
+
+def test_bad_settings_name_the_setting():
+    with pytest.raises(ValueError, match="aircraft"):
+        sesac.envs.make("pam", aircraft="no-such-plane")
+    with pytest.raises(ValueError, match="mission"):
+        sesac.envs.make("landing")
+    with pytest.raises(ValueError, match="agent_hz"):
+        sesac.envs.make("pam", agent_hz=7)
+    with pytest.raises(ValueError, match="radius_km"):
+        sesac.envs.make("pam", criterion=PamCriterion(-1.0))
+    with pytest.raises(ValueError, match="unknown pam setting"):
+        sesac.envs.make("pam", radius=1.0)
+
+
+def test_other_rates_and_aircraft():
+    env = sesac.envs.make("pam", agent_hz=10, sim_hz=60)
+    env.reset(seed=0)
+    _, _, _, _, info = env.step(env.action_space.sample())
+    assert info["sim_time_s"] == pytest.approx(0.1)
+    assert env.unwrapped.sim.fdm["simulation/sim-time-sec"] == pytest.approx(0.1, abs=1e-9)
