@@ -97,13 +97,19 @@ class FlightEnv(gym.Env):
         """Apply the action for 1/agent_hz seconds of simulated flight."""
         if self._needs_reset:
             raise RuntimeError("call reset() before step() (the episode has ended or never started)")
-        a = np.asarray(action, dtype=np.float64).reshape(-1)
+        a = np.asarray(action, dtype=np.float64)
         if a.shape != (4,):
-            raise ValueError(f"action must have 4 values (aileron, elevator, throttle, rudder), got shape {np.shape(action)}")
-        if not np.all(np.isfinite(a)):
+            raise ValueError(f"action must have 4 values (aileron, elevator, throttle, rudder), got shape {a.shape}")
+        # Plain floats: numpy's per-call cost on 4 values would be a good part of the step's overhead.
+        aileron, elevator, throttle, rudder = a.tolist()
+        if not (math.isfinite(aileron) and math.isfinite(elevator) and math.isfinite(throttle) and math.isfinite(rudder)):
             raise ValueError(f"action contains NaN or infinity: {a.tolist()}")
-        a = np.clip(a, ACTION_LOW, ACTION_HIGH)
-        self.sim.set_controls(float(a[0]), float(a[1]), float(a[2]), float(a[3]))
+        self.sim.set_controls(
+            min(1.0, max(-1.0, aileron)),
+            min(1.0, max(-1.0, elevator)),
+            min(1.0, max(0.0, throttle)),
+            min(1.0, max(-1.0, rudder)),
+        )
 
         previous_state, previous_geometry = self._state, self._geometry
         ok = self.sim.advance(self._steps_per_action)
