@@ -7,8 +7,10 @@ tens of milliseconds; a reset and trim a few).
 
 from __future__ import annotations
 
+import contextlib
 import math
 import os
+import sys
 from dataclasses import dataclass
 from functools import lru_cache
 from typing import NamedTuple
@@ -22,6 +24,25 @@ KT_TO_MPS = 1852.0 / 3600.0
 # WGS-84, for the local tangent plane at the start point.
 _EARTH_A_M = 6_378_137.0
 _EARTH_E2 = 6.69437999014e-3
+
+
+@contextlib.contextmanager
+def _quiet_stdout():
+    """Silence C-level stdout: JSBSim prints a banner each time an ``FGFDMExec`` is made."""
+    try:
+        sys.stdout.flush()
+        saved = os.dup(1)
+    except (OSError, ValueError):  # no real stdout (some embedded consoles): nothing to hide
+        yield
+        return
+    devnull = os.open(os.devnull, os.O_WRONLY)
+    try:
+        os.dup2(devnull, 1)
+        yield
+    finally:
+        os.dup2(saved, 1)
+        os.close(saved)
+        os.close(devnull)
 
 
 @lru_cache(maxsize=4)
@@ -87,9 +108,11 @@ class Simulation:
             raise ValueError(f"unknown aircraft {aircraft!r}; the JSBSim data has: {', '.join(known)}")
         self.aircraft = aircraft
         self.sim_hz = sim_hz
-        self._fdm = jsbsim.FGFDMExec(root, None)
-        self._fdm.set_debug_level(0)
-        if not self._fdm.load_model(aircraft):
+        with _quiet_stdout():
+            self._fdm = jsbsim.FGFDMExec(root, None)
+            self._fdm.set_debug_level(0)
+            loaded = self._fdm.load_model(aircraft)
+        if not loaded:
             raise ValueError(f"JSBSim could not load aircraft {aircraft!r}")
         self._fdm.set_dt(1.0 / sim_hz)
         self._initialized = False
