@@ -105,3 +105,24 @@ def test_other_rates_and_aircraft():
     _, _, _, _, info = env.step(env.action_space.sample())
     assert info["sim_time_s"] == pytest.approx(0.1)
     assert env.unwrapped.sim.fdm["simulation/sim-time-sec"] == pytest.approx(0.1, abs=1e-9)
+
+
+@pytest.mark.parametrize("mission", MISSIONS)
+def test_first_reset_gives_the_same_bits_as_later_ones(mission):
+    # Exact resume of training needs a new env's first episode to equal a used env's.
+    actions = np.random.default_rng(5).uniform([-1, -1, 0, -1], [1, 1, 1, 1], size=(30, 4)).astype(np.float32)
+
+    def flight(env):
+        env.reset(seed=11)
+        rewards = []
+        for a in actions:
+            _, reward, terminated, truncated, info = env.step(a)
+            rewards.append((reward, *info["agent_enu_m"].tolist()))
+            if terminated or truncated:
+                break
+        return rewards
+
+    used = sesac.envs.make(mission)
+    flight(used)
+    flight(used)
+    assert flight(sesac.envs.make(mission)) == flight(used)

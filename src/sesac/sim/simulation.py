@@ -138,6 +138,29 @@ class Simulation:
         Raises ``RuntimeError`` if JSBSim cannot trim the aircraft there.
         """
         fdm = self._fdm
+        if not self._initialized:
+            self._apply_ic(ic, seed)
+            if not fdm.run_ic():
+                raise RuntimeError("JSBSim failed to apply the initial condition")
+            self._start_and_trim(ic)
+            # A trim writes its result back into the initial condition, which the next reset
+            # starts from; it takes two more trims to reach the fixed point that every later
+            # reset reproduces bit for bit. Reaching it here makes a new environment's first
+            # episode equal a used one's (and a resumed training run equal an uninterrupted one).
+            for _ in range(2):
+                self._reset_and_trim(ic, seed)
+            self._initialized = True
+        self._reset_and_trim(ic, seed)
+        lat0 = math.radians(fdm[prop.lat_geod_deg.name])
+        self._lat0_rad = lat0
+        self._lon0_rad = math.radians(fdm[prop.lon_gc_deg.name])
+        s2 = math.sin(lat0) ** 2
+        # Meridional and prime-vertical radii of curvature.
+        self._m_per_rad_lat = _EARTH_A_M * (1.0 - _EARTH_E2) / (1.0 - _EARTH_E2 * s2) ** 1.5
+        self._m_per_rad_lon = _EARTH_A_M / math.sqrt(1.0 - _EARTH_E2 * s2) * math.cos(lat0)
+
+    def _apply_ic(self, ic: InitialCondition, seed: int) -> None:
+        fdm = self._fdm
         fdm[prop.random_seed.name] = float(seed)
         fdm[prop.ic_altitude_sl_ft.name] = ic.altitude_ft
         fdm[prop.ic_true_airspeed_kts.name] = ic.true_airspeed_kts
@@ -146,27 +169,23 @@ class Simulation:
         fdm[prop.ic_flight_path_deg.name] = 0.0
         fdm[prop.ic_lat_deg.name] = ic.lat_deg
         fdm[prop.ic_lon_deg.name] = ic.lon_deg
+        # The trim starts from the current commands: start it from the same ones every time.
         for p in prop.ACTION_PROPERTIES:
             fdm[p.name] = 0.0
-        if self._initialized:
-            fdm.reset_to_initial_conditions(0)
-        else:
-            if not fdm.run_ic():
-                raise RuntimeError("JSBSim failed to apply the initial condition")
-            self._initialized = True
+
+    def _reset_and_trim(self, ic: InitialCondition, seed: int) -> None:
+        self._apply_ic(ic, seed)
+        self._fdm.reset_to_initial_conditions(0)
+        self._start_and_trim(ic)
+
+    def _start_and_trim(self, ic: InitialCondition) -> None:
+        fdm = self._fdm
         fdm[prop.engine_running.name] = -1
         fdm[prop.gear_cmd.name] = 0.0
         try:
             fdm[prop.do_trim.name] = 1
         except Exception as exc:  # JSBSim raises its own TrimFailureException type
             raise RuntimeError(f"JSBSim could not trim {self.aircraft} at {ic}: {exc}") from exc
-        lat0 = math.radians(fdm[prop.lat_geod_deg.name])
-        self._lat0_rad = lat0
-        self._lon0_rad = math.radians(fdm[prop.lon_gc_deg.name])
-        s2 = math.sin(lat0) ** 2
-        # Meridional and prime-vertical radii of curvature.
-        self._m_per_rad_lat = _EARTH_A_M * (1.0 - _EARTH_E2) / (1.0 - _EARTH_E2 * s2) ** 1.5
-        self._m_per_rad_lon = _EARTH_A_M / math.sqrt(1.0 - _EARTH_E2 * s2) * math.cos(lat0)
 
     def set_controls(self, aileron: float, elevator: float, throttle: float, rudder: float) -> None:
         """Set the four control commands (normalised, see :mod:`sesac.sim.properties`)."""
