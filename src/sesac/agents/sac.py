@@ -1,0 +1,424 @@
+"""Soft Actor-Critic in JAX: losses and one update as pure functions of (state, batch, key).
+
+The layout follows brax's ``sac/losses.py`` and cleanrl's ``sac_continuous_action.py``: twin Q
+critics with Polyak-averaged target copies, a tanh-Gaussian actor, and automatic temperature
+tuning toward the target entropy ``-|A|``. One :func:`update` is Algorithm 1's lines 20-28 for
+one batch: critics, then the actor (against the updated critics), then the targets, then the
+temperature, unless the cool-down has fixed it (``tune_alpha=False``).
+
+Log-probabilities, and so the target entropy, are taken in the unit action box [-1, 1]^4 (as
+Stable-Baselines3 does); the rescale to the environment's Box adds a constant that no gradient sees.
+
+:class:`SACLearner` wraps the pure functions with the buffers, the cool-down alpha and the RNGs:
+the stateful part the training loop drives.
+"""
+
+from __future__ import annotations
+
+import math
+from functools import lru_cache, partial
+from typing import Any, NamedTuple
+
+import flax.struct
+import jax
+import jax.numpy as jnp
+import numpy as np
+import optax
+
+from sesac.agents.buffers import EpisodeBuffer, MixedSampler, ReplayBuffer, Transitions
+from sesac.agents.networks import Actor, TwinCritic, tanh_gaussian_sample
+from sesac.curriculum import EpisodeHook
+
+
+class SACNets(NamedTuple):
+    """The modules and optimizers of one SAC agent (static: no arrays)."""
+
+    actor: Actor
+    critic: TwinCritic
+    actor_opt: optax.GradientTransformation
+    critic_opt: optax.GradientTransformation
+    alpha_opt: optax.GradientTransformation
+    gamma: float
+    tau: float
+    target_entropy: float
+
+
+@flax.struct.dataclass
+class SACState:
+    """Every array of a SAC agent: parameters, target copies, log-temperature, optimizer states."""
+
+    actor_params: Any
+    critic_params: Any
+    target_critic_params: Any
+    log_alpha: jax.Array
+    actor_opt_state: Any
+    critic_opt_state: Any
+    alpha_opt_state: Any
+
+
+@lru_cache(maxsize=32)
+def make_nets(
+    action_dim: int,
+    *,
+    hidden_sizes=(128, 64, 32, 32),
+    encoder_channels: int = 1,
+    log_std_min: float = -20.0,
+    log_std_max: float = 2.0,
+    actor_lr: float = 1e-4,
+    critic_lr: float = 1e-3,
+    alpha_lr: float = 1e-3,
+    gamma: float = 0.99,
+    tau: float = 1e-4,
+    target_entropy: float | None = None,
+) -> SACNets:
+    """Build the modules and Adam optimizers; ``target_entropy=None`` means ``-action_dim``.
+
+    Cached: equal settings give the very same object, so the jitted update (static in ``nets``)
+    compiles once per process, not once per learner.
+    """
+    hidden_sizes = tuple(hidden_sizes)
+    return SACNets(
+        actor=Actor(action_dim, hidden_sizes, encoder_channels, log_std_min, log_std_max, True),
+        critic=TwinCritic(hidden_sizes, encoder_channels),
+        actor_opt=optax.adam(actor_lr),
+        critic_opt=optax.adam(critic_lr),
+        alpha_opt=optax.adam(alpha_lr),
+        gamma=float(gamma),
+        tau=float(tau),
+        target_entropy=float(-action_dim if target_entropy is None else target_entropy),
+    )
+
+
+def init_state(nets: SACNets, key: jax.Array, obs_shape: tuple[int, ...], init_alpha: float = 1.0) -> SACState:
+    """Fresh parameters (targets equal to the critics) and optimizer states."""
+    k_actor, k_critic = jax.random.split(key)
+    obs = jnp.zeros((1, *obs_shape), jnp.float32)
+    act = jnp.zeros((1, nets.actor.action_dim), jnp.float32)
+    actor_params = nets.actor.init(k_actor, obs)
+    critic_params = nets.critic.init(k_critic, obs, act)
+    log_alpha = jnp.asarray(math.log(init_alpha), jnp.float32)
+    return SACState(
+        actor_params=actor_params,
+        critic_params=critic_params,
+        target_critic_params=jax.tree_util.tree_map(jnp.copy, critic_params),
+        log_alpha=log_alpha,
+        actor_opt_state=nets.actor_opt.init(actor_params),
+        critic_opt_state=nets.critic_opt.init(critic_params),
+        alpha_opt_state=nets.alpha_opt.init(log_alpha),
+    )
+
+
+def critic_loss(critic_params, state: SACState, nets: SACNets, batch: Transitions, key: jax.Array):
+    """Soft Bellman error of both critics against the clipped double-Q target."""
+    alpha = jnp.exp(state.log_alpha)
+    mean, log_std = nets.actor.apply(state.actor_params, batch.next_obs)
+    next_action, next_log_prob = tanh_gaussian_sample(mean, log_std, key)
+    next_q = nets.critic.apply(state.target_critic_params, batch.next_obs, next_action).min(axis=0)
+    target = batch.rewards + nets.gamma * (1.0 - batch.terminations) * (next_q - alpha * next_log_prob)
+    q = nets.critic.apply(critic_params, batch.obs, batch.actions)
+    loss = 0.5 * jnp.sum(jnp.mean((q - jax.lax.stop_gradient(target)) ** 2, axis=1))
+    return loss, q.mean()
+
+
+def actor_loss(actor_params, critic_params, log_alpha, nets: SACNets, obs: jax.Array, key: jax.Array):
+    """E[alpha log pi(a|s) - min_i Q_i(s, a)] with a reparameterized action."""
+    mean, log_std = nets.actor.apply(actor_params, obs)
+    action, log_prob = tanh_gaussian_sample(mean, log_std, key)
+    q = nets.critic.apply(critic_params, obs, action).min(axis=0)
+    loss = jnp.mean(jnp.exp(log_alpha) * log_prob - q)
+    return loss, log_prob
+
+
+def alpha_loss(log_alpha, log_prob: jax.Array, target_entropy: float):
+    """J(alpha) = E[-alpha (log pi + target entropy)], on log-alpha as SB3 does."""
+    return -jnp.mean(log_alpha * jax.lax.stop_gradient(log_prob + target_entropy))
+
+
+def _update(state: SACState, batch: Transitions, key: jax.Array, *, nets: SACNets, tune_alpha: bool = True):
+    """One gradient step of critics, actor, targets and (if ``tune_alpha``) temperature."""
+    k_critic, k_actor = jax.random.split(key)
+
+    (c_loss, q_mean), c_grads = jax.value_and_grad(critic_loss, has_aux=True)(
+        state.critic_params, state, nets, batch, k_critic
+    )
+    c_updates, critic_opt_state = nets.critic_opt.update(c_grads, state.critic_opt_state, state.critic_params)
+    critic_params = optax.apply_updates(state.critic_params, c_updates)
+
+    (a_loss, log_prob), a_grads = jax.value_and_grad(actor_loss, has_aux=True)(
+        state.actor_params, critic_params, state.log_alpha, nets, batch.obs, k_actor
+    )
+    a_updates, actor_opt_state = nets.actor_opt.update(a_grads, state.actor_opt_state, state.actor_params)
+    actor_params = optax.apply_updates(state.actor_params, a_updates)
+
+    target_critic_params = optax.incremental_update(critic_params, state.target_critic_params, nets.tau)
+
+    if tune_alpha:
+        al_loss, al_grad = jax.value_and_grad(alpha_loss)(state.log_alpha, log_prob, nets.target_entropy)
+        al_update, alpha_opt_state = nets.alpha_opt.update(al_grad, state.alpha_opt_state, state.log_alpha)
+        log_alpha = optax.apply_updates(state.log_alpha, al_update)
+    else:
+        al_loss, alpha_opt_state, log_alpha = jnp.zeros(()), state.alpha_opt_state, state.log_alpha
+
+    new_state = SACState(
+        actor_params=actor_params,
+        critic_params=critic_params,
+        target_critic_params=target_critic_params,
+        log_alpha=log_alpha,
+        actor_opt_state=actor_opt_state,
+        critic_opt_state=critic_opt_state,
+        alpha_opt_state=alpha_opt_state,
+    )
+    metrics = {
+        "loss/critic": c_loss,
+        "loss/actor": a_loss,
+        "loss/alpha": al_loss,
+        "q/mean": q_mean,
+        "policy/entropy": -jnp.mean(log_prob),
+    }
+    return new_state, metrics
+
+
+update = jax.jit(_update, static_argnames=("nets", "tune_alpha"), donate_argnames=("state",))
+update.__doc__ = _update.__doc__
+
+
+METRIC_NAMES = ("loss/critic", "loss/actor", "loss/alpha", "q/mean", "policy/entropy")
+"""The metrics of :func:`update`, in the order of the learner's running sums."""
+
+
+@partial(jax.jit, static_argnames=("nets", "tune_alpha"), donate_argnames=("state", "metric_sum"))
+def _update_and_split(state: SACState, batch: Transitions, key: jax.Array, metric_sum: jax.Array, *,
+                      nets: SACNets, tune_alpha: bool):
+    # The learner's step. The key split and the metric sums live inside the jitted call: a split
+    # or a transfer outside it costs a dispatch of about the update's own time on this CPU.
+    key, sub = jax.random.split(key)
+    state, metrics = _update(state, batch, sub, nets=nets, tune_alpha=tune_alpha)
+    return state, key, metric_sum + jnp.stack([metrics[k] for k in METRIC_NAMES])
+
+
+@partial(jax.jit, static_argnames=("actor", "deterministic"))
+def act(actor: Actor, actor_params, obs: jax.Array, key: jax.Array, deterministic: bool = False) -> jax.Array:
+    """A unit-box action for one observation (or a batch): a sample, or ``tanh(mean)``."""
+    mean, log_std = actor.apply(actor_params, obs)
+    if deterministic:
+        return jnp.tanh(mean)
+    return tanh_gaussian_sample(mean, log_std, key)[0]
+
+
+@partial(jax.jit, static_argnames=("actor",))
+def _sample_action(actor: Actor, actor_params, obs: jax.Array, key: jax.Array) -> tuple[jax.Array, jax.Array]:
+    # Split inside the jitted call: one dispatch per environment step instead of two.
+    key, sub = jax.random.split(key)
+    mean, log_std = actor.apply(actor_params, obs[None])
+    return tanh_gaussian_sample(mean, log_std, sub)[0][0], key
+
+
+class CoolDownAlpha(EpisodeHook):
+    """Algorithm 1's cool-down: after ``threshold`` successes, alpha is fixed to ``alpha_cool``.
+
+    A success is an episode with score >= ``success_score``. ``mode="cumulative"`` counts every
+    success (Algorithm 1, the default); ``"consecutive"`` restarts the count at a non-success
+    (the paper's text). Once in force the cool-down stays: tuning never resumes. With
+    ``enabled=False`` the hook only counts.
+    """
+
+    def __init__(
+        self,
+        threshold: int = 50,
+        alpha_cool: float = 0.01,
+        success_score: float = 490.0,
+        *,
+        mode: str = "cumulative",
+        enabled: bool = True,
+    ) -> None:
+        if mode not in ("cumulative", "consecutive"):
+            raise ValueError(f"cool-down mode must be 'cumulative' or 'consecutive', got {mode!r}")
+        self.threshold = int(threshold)
+        self.alpha_cool = float(alpha_cool)
+        self.success_score = float(success_score)
+        self.mode = mode
+        self.enabled = bool(enabled)
+        self.n_successes = 0
+        self.frozen = False
+
+    def _on_episode_end(self, score: float) -> bool:
+        if score >= self.success_score:
+            self.n_successes += 1
+        elif self.mode == "consecutive":
+            self.n_successes = 0
+        if self.enabled and not self.frozen and self.n_successes >= self.threshold:
+            self.frozen = True
+            return True
+        return False
+
+    def state_dict(self) -> dict[str, Any]:
+        """Count and whether the cool-down is in force."""
+        return {"n_successes": self.n_successes, "frozen": self.frozen}
+
+    def load_state_dict(self, state: dict[str, Any]) -> None:
+        """Restore from :meth:`state_dict`."""
+        self.n_successes = int(state["n_successes"])
+        self.frozen = bool(state["frozen"])
+
+
+class SACLearner:
+    """SAC with the optional positive buffer and cool-down alpha, driven step by step.
+
+    The training loop calls :meth:`act`, :meth:`begin_episode`, :meth:`observe` each step and
+    :meth:`end_episode` after each episode; the learner decides when to take gradient steps:
+    with ``updates="episode"`` (Algorithm 1) as many as the episode had steps after it ends,
+    with ``"step"`` one after every step; none before ``learning_starts`` environment steps.
+    """
+
+    def __init__(self, agent_cfg, obs_shape: tuple[int, int], action_dim: int, seed: int, *,
+                 updates: str = "episode", learning_starts: int = 1000) -> None:
+        sac_cfg = agent_cfg.sac
+        net = agent_cfg.network
+        self.cfg = agent_cfg
+        self.updates = updates
+        self.learning_starts = int(learning_starts)
+        self.nets = make_nets(
+            action_dim,
+            hidden_sizes=tuple(net.hidden_sizes),
+            encoder_channels=net.encoder_channels,
+            log_std_min=net.log_std_min,
+            log_std_max=net.log_std_max,
+            actor_lr=sac_cfg.actor_lr,
+            critic_lr=sac_cfg.critic_lr,
+            alpha_lr=sac_cfg.alpha_lr,
+            gamma=agent_cfg.gamma,
+            tau=sac_cfg.tau,
+            target_entropy=sac_cfg.target_entropy,
+        )
+        key = jax.random.PRNGKey(seed)
+        init_key, self.key = jax.random.split(key)
+        self.state = init_state(self.nets, init_key, tuple(obs_shape), sac_cfg.init_alpha)
+        self.rng = np.random.default_rng(np.random.SeedSequence([seed, 0x5AC]))
+        window, frame_dim = obs_shape
+        self.replay = ReplayBuffer(sac_cfg.replay_capacity, window=window, frame_dim=frame_dim, action_dim=action_dim)
+        self.positive = (
+            ReplayBuffer(sac_cfg.positive_capacity, window=window, frame_dim=frame_dim, action_dim=action_dim)
+            if agent_cfg.positive_buffer
+            else None
+        )
+        self.episode = EpisodeBuffer()
+        self.sampler = MixedSampler(self.replay, self.positive, sac_cfg.batch_size, sac_cfg.positive_ratio)
+        self.cool_down = CoolDownAlpha(
+            sac_cfg.cool_down_threshold,
+            sac_cfg.alpha_cool,
+            agent_cfg.success_score,
+            mode=sac_cfg.cool_down_mode,
+            enabled=agent_cfg.cool_down_alpha,
+        )
+        self.env_steps = 0
+        self.n_updates = 0
+        self._metric_sum = jnp.zeros(len(METRIC_NAMES), jnp.float32)  # since the last episode's end
+        self._n_pending = 0
+
+    # ---- acting ------------------------------------------------------------------------------
+    def act(self, obs: np.ndarray, deterministic: bool = False) -> np.ndarray:
+        """A unit-box action for ``obs``: a policy sample, or ``tanh(mean)``."""
+        if deterministic:
+            return np.asarray(act(self.nets.actor, self.state.actor_params, obs[None], self.key, True)[0])
+        action, self.key = _sample_action(self.nets.actor, self.state.actor_params, obs, self.key)
+        return np.asarray(action)
+
+    @property
+    def alpha(self) -> float:
+        """The entropy temperature in force."""
+        return float(np.exp(self.state.log_alpha))
+
+    @property
+    def actor_params(self):
+        """Parameters of the actor (what ``policy.msgpack`` holds)."""
+        return self.state.actor_params
+
+    # ---- data --------------------------------------------------------------------------------
+    def begin_episode(self, obs: np.ndarray) -> None:
+        """Start storing an episode from its first observation."""
+        self.replay.start_episode(obs[-1])
+        if self.positive is not None:
+            self.episode.start(obs[-1])
+
+    def observe(self, action: np.ndarray, reward: float, terminated: bool, truncated: bool, next_obs: np.ndarray) -> None:
+        """Store one step (Algorithm 1 lines 11-12) and, in step mode, take a gradient step."""
+        self.replay.add(action, reward, terminated, next_obs[-1])
+        if self.positive is not None:
+            self.episode.add(action, reward, terminated, next_obs[-1])
+        self.env_steps += 1
+        if self.updates == "step":
+            self.train(1)
+
+    def end_episode(self, score: float, n_steps: int) -> dict[str, float]:
+        """Lines 15-29: positive buffer and cool-down, then the gradient steps; mean metrics."""
+        self.replay.end_episode()
+        if self.positive is not None and score >= self.cfg.success_score:
+            self.episode.flush_to(self.positive)
+        if self.cool_down.on_episode_end(score):
+            self.state = self.state.replace(log_alpha=jnp.asarray(math.log(self.cool_down.alpha_cool), jnp.float32))
+        if self.updates == "episode":
+            self.train(n_steps)
+        return self._drain_metrics()
+
+    # ---- learning ----------------------------------------------------------------------------
+    def train(self, n: int) -> None:
+        """Take ``n`` gradient steps, if enough data has been collected."""
+        if self.env_steps < self.learning_starts or len(self.replay) == 0:
+            return
+        tune = not self.cool_down.frozen
+        for _ in range(n):
+            batch = self.sampler.sample(self.rng)
+            self.state, self.key, self._metric_sum = _update_and_split(
+                self.state, batch, self.key, self._metric_sum, nets=self.nets, tune_alpha=tune
+            )
+            self._n_pending += 1
+            self.n_updates += 1
+
+    def _drain_metrics(self) -> dict[str, float]:
+        if self._n_pending == 0:
+            return {}
+        means = np.asarray(self._metric_sum, np.float64) / self._n_pending
+        self._metric_sum, self._n_pending = jnp.zeros(len(METRIC_NAMES), jnp.float32), 0
+        return {k: float(v) for k, v in zip(METRIC_NAMES, means)}
+
+    # ---- checkpoint --------------------------------------------------------------------------
+    def checkpoint(self) -> tuple[dict[str, np.ndarray], dict[str, Any]]:
+        """(arrays, plain values) that restore the learner exactly."""
+        arrays = {
+            "learner.msgpack": np.frombuffer(flax.serialization.to_bytes(self.state), np.uint8),
+            "key": np.asarray(self.key),  # a raw uint32 key (jax.random.PRNGKey)
+        }
+        for name, buf in (("replay", self.replay), ("positive", self.positive)):
+            if buf is not None:
+                arrays.update({f"{name}/{k}": v for k, v in buf.state_dict().items()})
+        meta = {
+            "rng": self.rng.bit_generator.state,
+            "cool_down": self.cool_down.state_dict(),
+            "env_steps": self.env_steps,
+            "n_updates": self.n_updates,
+        }
+        return arrays, meta
+
+    def restore(self, arrays: dict[str, np.ndarray], meta: dict[str, Any]) -> None:
+        """Undo :meth:`checkpoint`."""
+        self.state = flax.serialization.from_bytes(self.state, arrays["learner.msgpack"].tobytes())
+        self.key = jnp.asarray(arrays["key"], jnp.uint32)
+        for name, buf in (("replay", self.replay), ("positive", self.positive)):
+            if buf is not None:
+                buf.load_state_dict({k.split("/", 1)[1]: v for k, v in arrays.items() if k.startswith(name + "/")})
+        self.rng.bit_generator.state = meta["rng"]
+        self.cool_down.load_state_dict(meta["cool_down"])
+        self.env_steps = int(meta["env_steps"])
+        self.n_updates = int(meta["n_updates"])
+
+    def summary(self) -> dict[str, Any]:
+        """Per-episode values for ``episodes.csv``."""
+        return {
+            "alpha": self.alpha,
+            "alpha_frozen": int(self.cool_down.frozen),
+            "n_successes": self.cool_down.n_successes,
+            "replay_size": len(self.replay),
+            "positive_size": len(self.positive) if self.positive is not None else 0,
+            "env_steps": self.env_steps,
+            "updates": self.n_updates,
+        }

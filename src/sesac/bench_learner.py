@@ -1,0 +1,216 @@
+"""Learner speed: our jitted SAC update against Stable-Baselines3's SAC, in the same process.
+
+Both sides take gradient steps of SAC with batch 128 and hidden layers [128, 64, 32, 32] (SELU),
+including the sampling of a batch from their own replay buffer, on one CPU thread each (XLA's
+intra-op threads off; ``torch.set_num_threads(1)``). SB3 sees the (15, 18) window flattened to 270
+inputs (its ``FlattenExtractor``), ours goes through the Eq. (4) encoder first, as in training.
+The two are timed in alternating rounds and the report gives both rates and their ratio.
+
+SB3 and PyTorch are optional (``pip install torch==2.13.0 stable-baselines3``); without them the
+SB3 side is skipped. Also measured: environment steps per second of a whole short training run
+(acting, storing, updating) on a real mission, when the environments are importable.
+
+Run ``python -m sesac.bench_learner --seconds 5`` or ``sesac bench learner``.
+"""
+
+from __future__ import annotations
+
+import os
+import sys
+import tempfile
+import time
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+_XLA_ONE_THREAD = "--xla_cpu_multi_thread_eigen=false intra_op_parallelism_threads=1"
+OBS_SHAPE = (15, 18)
+ACTION_DIM = 4
+BATCH = 128
+HIDDEN = (128, 64, 32, 32)
+
+
+def _pin_xla() -> bool:
+    """Pin XLA to one thread; only possible before JAX is first imported."""
+    if "jax" in sys.modules:
+        return _XLA_ONE_THREAD in os.environ.get("XLA_FLAGS", "")
+    os.environ["XLA_FLAGS"] = (os.environ.get("XLA_FLAGS", "") + " " + _XLA_ONE_THREAD).strip()
+    return True
+
+
+def _fill(n: int, rng: np.random.Generator):
+    """Random transitions in episodes of 200 steps."""
+    obs = rng.normal(size=(n + 1, 18)).astype(np.float32)
+    actions = rng.uniform(-1, 1, (n, ACTION_DIM)).astype(np.float32)
+    rewards = rng.normal(size=n).astype(np.float32)
+    return obs, actions, rewards
+
+
+class _Ours:
+    def __init__(self, n_transitions: int, seed: int, encoder_channels: int) -> None:
+        import jax
+
+        from sesac.agents import sac
+        from sesac.agents.buffers import MixedSampler, ReplayBuffer
+
+        self.jax, self.sac = jax, sac
+        self.nets = sac.make_nets(ACTION_DIM, hidden_sizes=HIDDEN, encoder_channels=encoder_channels)
+        self.state = sac.init_state(self.nets, jax.random.PRNGKey(seed), OBS_SHAPE)
+        self.key = jax.random.PRNGKey(seed + 1)
+        self.rng = np.random.default_rng(seed)
+        buf = ReplayBuffer(n_transitions + n_transitions // 100 + 10)
+        frames, actions, rewards = _fill(n_transitions, self.rng)
+        for start in range(0, n_transitions, 200):
+            stop = min(start + 200, n_transitions)
+            buf.add_episode(frames[start], actions[start:stop], rewards[start:stop], np.arange(start, stop) == stop - 1,
+                            frames[start + 1 : stop + 1])
+        self.sampler = MixedSampler(buf, None, BATCH)
+        self.acc = jax.numpy.zeros(len(sac.METRIC_NAMES))
+        self.run(20)
+
+    def run(self, n: int) -> None:
+        for _ in range(n):
+            batch = self.sampler.sample(self.rng)
+            self.state, self.key, self.acc = self.sac._update_and_split(
+                self.state, batch, self.key, self.acc, nets=self.nets, tune_alpha=True
+            )
+        self.jax.block_until_ready(self.state)
+
+
+class _SB3:
+    def __init__(self, n_transitions: int, seed: int) -> None:
+        import gymnasium as gym
+        import torch
+        from stable_baselines3 import SAC
+        from stable_baselines3.common.logger import configure
+
+        torch.set_num_threads(1)
+
+        class _Env(gym.Env):
+            observation_space = gym.spaces.Box(-np.inf, np.inf, OBS_SHAPE, np.float32)
+            action_space = gym.spaces.Box(np.array([-1, -1, 0, -1], np.float32), np.ones(4, np.float32))
+
+            def reset(self, *, seed=None, options=None):
+                return np.zeros(OBS_SHAPE, np.float32), {}
+
+            def step(self, action):
+                return np.zeros(OBS_SHAPE, np.float32), 0.0, False, False, {}
+
+        self.model = SAC(
+            "MlpPolicy",
+            _Env(),
+            learning_rate=1e-3,
+            buffer_size=n_transitions + 10,
+            batch_size=BATCH,
+            tau=1e-4,
+            gamma=0.99,
+            learning_starts=0,
+            policy_kwargs=dict(net_arch=list(HIDDEN), activation_fn=torch.nn.SELU),
+            device="cpu",
+            seed=seed,
+        )
+        self.model.set_logger(configure(None, []))
+        rng = np.random.default_rng(seed)
+        buf = self.model.replay_buffer
+        for _ in range(n_transitions):
+            buf.add(
+                rng.normal(size=(1, *OBS_SHAPE)).astype(np.float32),
+                rng.normal(size=(1, *OBS_SHAPE)).astype(np.float32),
+                rng.uniform(-1, 1, (1, ACTION_DIM)).astype(np.float32),
+                rng.normal(size=1).astype(np.float32),
+                np.zeros(1),
+                [{}],
+            )
+        self.run(20)
+
+    def run(self, n: int) -> None:
+        self.model.train(gradient_steps=n, batch_size=BATCH)
+
+
+def _rate(side, seconds: float, chunk: int = 100) -> tuple[int, float]:
+    n, t0 = 0, time.perf_counter()
+    while time.perf_counter() - t0 < seconds:
+        side.run(chunk)
+        n += chunk
+    return n, time.perf_counter() - t0
+
+
+def bench_training_run(mission: str = "pam", episodes: int = 3, method: str = "sesac") -> dict[str, Any]:
+    """Environment steps per second of a short training run (updates from the second episode)."""
+    from sesac.config import TrainConfig
+    from sesac.training import train
+
+    with tempfile.TemporaryDirectory() as tmp:
+        cfg = TrainConfig(mission=mission, method=method, episodes=episodes, out=Path(tmp) / "run",
+                          learning_starts=1, progress=False, trajectory_every=0)
+        s = train(cfg)
+    return {
+        "mission": mission,
+        "method": method,
+        "episodes": episodes,
+        "env_steps": s["env_steps"],
+        "updates": s["updates"],
+        "wall_time_s": s["wall_time_s"],
+        "env_steps_per_s": s["env_steps_per_s"],
+        "note": "includes the first jit compilation of the update",
+    }
+
+
+def bench_learner(seconds: float = 5.0, *, n_transitions: int = 20_000, seed: int = 0, training_run: bool = True) -> dict[str, Any]:
+    """SAC gradient steps per second of ours and of SB3 (if installed), and their ratio.
+
+    ``seconds`` is spent on each side, in two alternating rounds. "ours" and "sb3" use the same
+    network on the flattened window; "ours_eq4" is the product's network (Eq. 4 encoder). With ``training_run`` also
+    :func:`bench_training_run` on PAM, when the environments can be made.
+    """
+    pinned = _pin_xla()
+    sides: dict[str, Any] = {"ours_flat": _Ours(n_transitions, seed, 0), "ours_eq4": _Ours(n_transitions, seed, 1)}
+    try:
+        sides["sb3_flat"] = _SB3(n_transitions, seed)
+        sb3_error = None
+    except ImportError as e:
+        sb3_error = f"{type(e).__name__}: {e}"
+    totals = {name: [0, 0.0] for name in sides}
+    for _ in range(2):
+        for name, side in sides.items():
+            n, dt = _rate(side, seconds / 2)
+            totals[name][0] += n
+            totals[name][1] += dt
+    rate = {name: n / dt for name, (n, dt) in totals.items()}
+    result: dict[str, Any] = {
+        "batch_size": BATCH,
+        "hidden_sizes": list(HIDDEN),
+        "xla_one_thread": pinned,
+        "ours_updates_per_s": rate["ours_flat"],
+        "ours_eq4_updates_per_s": rate["ours_eq4"],
+        "note": "ours/sb3: flattened 270-input network on both sides; ours_eq4: the product's Eq. (4) network",
+    }
+    if "sb3_flat" in sides:
+        import stable_baselines3
+        import torch
+
+        result["sb3_updates_per_s"] = rate["sb3_flat"]
+        result["ratio_ours_over_sb3"] = rate["ours_flat"] / rate["sb3_flat"]
+        result["ratio_ours_eq4_over_sb3"] = rate["ours_eq4"] / rate["sb3_flat"]
+        result["versions"] = {"torch": torch.__version__, "stable_baselines3": stable_baselines3.__version__,
+                              "torch_threads": torch.get_num_threads()}
+    else:
+        result["sb3_skipped"] = sb3_error
+    if training_run:
+        try:
+            result["training_run"] = bench_training_run()
+        except ImportError as e:  # environments not available
+            result["training_run"] = {"skipped": f"{type(e).__name__}: {e}"}
+    return result
+
+
+if __name__ == "__main__":
+    import argparse
+    import json
+
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--seconds", type=float, default=5.0)
+    parser.add_argument("--no-training-run", action="store_true")
+    a = parser.parse_args()
+    print(json.dumps(bench_learner(a.seconds, training_run=not a.no_training_run), indent=2))

@@ -1,0 +1,286 @@
+"""Every learner setting as a frozen dataclass, with the paper's values as defaults.
+
+Sources: Table 3 (network, optimizer, buffers, Polyak tau), Table 4 (R_s, N_s, alpha_cool and the
+curriculum), Section 3.1 (the 3:1 positive:replay mix). The paper gives no discount, temperature
+learning rate, initial temperature, nor any PPO setting; those defaults are common ones
+(gamma 0.99, alpha lr 1e-3 and initial alpha 1.0 as in Stable-Baselines3/cleanrl, PPO as SB3).
+
+The five methods of the paper are named presets of one :class:`AgentConfig`: :func:`preset`.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Literal
+
+Algorithm = Literal["sac", "ppo"]
+CoolDownMode = Literal["cumulative", "consecutive"]
+METHODS = ("ppo", "sac", "sac-p", "sac-pc", "sesac")
+
+
+@dataclass(frozen=True)
+class NetworkConfig:
+    """Actor and critic networks (Table 3, Eq. 4)."""
+
+    hidden_sizes: tuple[int, ...] = (128, 64, 32, 32)
+    """Hidden layer widths of every network, SELU between them."""
+    encoder_channels: int = 1
+    """Eq. (4) kernels over the 15 frames; each gives 18 features (the paper: one; 0: flat window)."""
+    log_std_min: float = -20.0
+    """Lower clip of the SAC actor's log standard deviation."""
+    log_std_max: float = 2.0
+    """Upper clip of the SAC actor's log standard deviation."""
+
+
+@dataclass(frozen=True)
+class SACConfig:
+    """Soft actor-critic, the positive buffer and the cool-down alpha (Algorithm 1)."""
+
+    actor_lr: float = 1e-4
+    """Adam learning rate of the actor (Table 3)."""
+    critic_lr: float = 1e-3
+    """Adam learning rate of the twin critics (Table 3)."""
+    alpha_lr: float = 1e-3
+    """Adam learning rate of log(alpha) (not in the paper; SB3/cleanrl practice)."""
+    batch_size: int = 128
+    """Transitions per gradient step (Table 3)."""
+    tau: float = 1e-4
+    """Polyak factor of the target critics, applied every gradient step (Table 3)."""
+    init_alpha: float = 1.0
+    """Initial entropy temperature (not in the paper; SB3's 'auto' starts at 1)."""
+    target_entropy: float | None = None
+    """Target entropy of the temperature tuning; None means -|A| = -4."""
+    replay_capacity: int = 100_000
+    """Replay buffer size in stored frames, about one per transition (Table 3)."""
+    positive_capacity: int = 100_000
+    """Positive buffer size in stored frames (Table 3)."""
+    positive_ratio: float = 0.75
+    """Share of each batch from the positive buffer once it holds a batch (3:1, Section 3.1)."""
+    cool_down_threshold: int = 50
+    """N_s: successful episodes (score >= R_s) after which alpha is fixed (Table 4)."""
+    alpha_cool: float = 0.01
+    """alpha_cool: the fixed temperature after the cool-down (Table 4)."""
+    cool_down_mode: CoolDownMode = "cumulative"
+    """Count every success (Algorithm 1) or only an unbroken run of them (the paper's text)."""
+
+
+@dataclass(frozen=True)
+class PPOConfig:
+    """Clipped PPO with GAE, the on-policy baseline (Stable-Baselines3's defaults)."""
+
+    learning_rate: float = 3e-4
+    """Adam learning rate of the actor and the value network."""
+    n_steps: int = 2048
+    """Collect whole episodes until the rollout holds at least this many steps, then update."""
+    n_epochs: int = 10
+    """Passes over each rollout."""
+    minibatch_size: int = 64
+    """Transitions per gradient step."""
+    clip_range: float = 0.2
+    """Clip of the probability ratio."""
+    gae_lambda: float = 0.95
+    """GAE lambda."""
+    ent_coef: float = 0.0
+    """Weight of the entropy bonus."""
+    vf_coef: float = 0.5
+    """Weight of the value loss."""
+    max_grad_norm: float = 0.5
+    """Global gradient-norm clip."""
+    normalize_advantages: bool = True
+    """Standardize the advantages of each minibatch."""
+
+
+@dataclass(frozen=True)
+class CurriculumConfig:
+    """The stepwise curriculum of Algorithm 2 and Table 4, per mission."""
+
+    pam_initial_radius_km: float = 2.0
+    """PAM initial goal: success radius G."""
+    pam_final_radius_km: float = 0.1
+    """PAM final goal G_final."""
+    pam_step_km: float = 0.1
+    """PAM step C (the radius shrinks by this much per level)."""
+    pam_n_required: int = 5
+    """PAM N: consecutive successes that complete a level."""
+    mtcm_initial_distance_km: float = 3.5
+    """MTCM initial goal: distance behind the target."""
+    mtcm_final_distance_km: float = 2.4
+    """MTCM final goal distance."""
+    mtcm_distance_step_km: float = 0.1
+    """MTCM distance step per level."""
+    mtcm_initial_angle_deg: float = 45.0
+    """MTCM initial AA/HCA limit."""
+    mtcm_final_angle_deg: float = 12.0
+    """MTCM final AA/HCA limit."""
+    mtcm_angle_step_deg: float = 3.0
+    """MTCM AA/HCA step per level."""
+    mtcm_n_required: int = 10
+    """MTCM N: consecutive successes that complete a level."""
+    mtcm_hold_steps: int = 5
+    """MTCM steps in the cone, in a row, for success (the same at every level)."""
+
+
+@dataclass(frozen=True)
+class AgentConfig:
+    """One configuration for all five methods; the method is which parts are on."""
+
+    algorithm: Algorithm = "sac"
+    """Learner: soft actor-critic or PPO."""
+    positive_buffer: bool = False
+    """Store successful episodes in a positive buffer and mix it into batches (SAC-P)."""
+    cool_down_alpha: bool = False
+    """Fix alpha to alpha_cool after N_s successes (SAC-PC)."""
+    stepwise_curriculum: bool = False
+    """Start at the initial goal and tighten it step by step (SeSAC); else the final goal."""
+    gamma: float = 0.99
+    """Discount (not in the paper)."""
+    success_score: float = 490.0
+    """R_s: an episode with score >= R_s counts as a success for the algorithms (Table 4)."""
+    network: NetworkConfig = field(default_factory=NetworkConfig)
+    """Network sizes."""
+    sac: SACConfig = field(default_factory=SACConfig)
+    """SAC settings (ignored by PPO)."""
+    ppo: PPOConfig = field(default_factory=PPOConfig)
+    """PPO settings (ignored by SAC)."""
+    curriculum: CurriculumConfig = field(default_factory=CurriculumConfig)
+    """Curriculum schedules (used when stepwise_curriculum is on)."""
+
+
+_PRESET_FLAGS: dict[str, dict[str, object]] = {
+    "ppo": dict(algorithm="ppo"),
+    "sac": dict(algorithm="sac"),
+    "sac-p": dict(algorithm="sac", positive_buffer=True),
+    "sac-pc": dict(algorithm="sac", positive_buffer=True, cool_down_alpha=True),
+    "sesac": dict(algorithm="sac", positive_buffer=True, cool_down_alpha=True, stepwise_curriculum=True),
+}
+
+
+def preset(name: str) -> AgentConfig:
+    """The configuration of one of the paper's methods: ppo, sac, sac-p, sac-pc or sesac."""
+    try:
+        flags = _PRESET_FLAGS[name]
+    except KeyError:
+        raise ValueError(f"unknown method {name!r}; choose one of {', '.join(METHODS)}") from None
+    return AgentConfig(**flags)
+
+
+def to_dict(cfg) -> dict:
+    """A dataclass as plain YAML-safe Python values (tuples as lists, paths as strings)."""
+
+    def clean(v):
+        if isinstance(v, dict):
+            return {k: clean(x) for k, x in v.items()}
+        if isinstance(v, (list, tuple)):
+            return [clean(x) for x in v]
+        if isinstance(v, (str, int, float, bool)) or v is None:
+            return v
+        return str(v)
+
+    return clean(dataclasses.asdict(cfg))
+
+
+Mission = Literal["pam", "mtcm"]
+Method = Literal["ppo", "sac", "sac-p", "sac-pc", "sesac"]
+UpdatesMode = Literal["episode", "step"]
+
+
+@dataclass(frozen=True)
+class TrainConfig:
+    """``sesac train``: one run of one method on one mission, written to ``out``.
+
+    Running the same command on an existing folder resumes it from its last checkpoint.
+    """
+
+    mission: Mission = "pam"
+    """Mission: precision approach (pam) or moving-target chase (mtcm)."""
+    method: Method = "sesac"
+    """Method preset: ppo, sac, sac-p, sac-pc or sesac."""
+    episodes: int = 3000
+    """Episodes to run (the paper: 3000)."""
+    seed: int = 0
+    """Seed of the networks, the sampling and every episode's reset."""
+    out: Path = Path("runs/run")
+    """Run folder (created; resumed when it holds a checkpoint)."""
+    updates: UpdatesMode = "episode"
+    """SAC gradient steps: after each episode as many as its steps (Algorithm 1), or one per step."""
+    learning_starts: int = 1000
+    """Environment steps before the first SAC gradient step (about five PAM episodes)."""
+    checkpoint_every: int = 50
+    """Write a checkpoint every this many episodes (and at the end, and on Ctrl-C)."""
+    trajectory_every: int = 100
+    """Save the trajectory of every this many episodes (0: never); the last is always saved."""
+    progress: bool = True
+    """Show a progress bar."""
+    agent_hz: int = 5
+    """Agent decisions per simulated second."""
+    sim_hz: int = 120
+    """JSBSim steps per simulated second."""
+    aircraft: str = "f16"
+    """JSBSim aircraft model."""
+    # Method-specific overrides; None keeps the preset's value.
+    positive_ratio: float | None = None
+    """Override: share of a batch from the positive buffer."""
+    gamma: float | None = None
+    """Override: discount."""
+    actor_lr: float | None = None
+    """Override: actor learning rate (SAC)."""
+    critic_lr: float | None = None
+    """Override: critic learning rate (SAC)."""
+    batch_size: int | None = None
+    """Override: SAC batch size."""
+    tau: float | None = None
+    """Override: Polyak factor (SAC)."""
+    success_score: float | None = None
+    """Override: R_s."""
+    cool_down_threshold: int | None = None
+    """Override: N_s."""
+    alpha_cool: float | None = None
+    """Override: alpha_cool."""
+    cool_down_mode: CoolDownMode | None = None
+    """Override: count successes cumulatively or consecutively for the cool-down."""
+    encoder_channels: int | None = None
+    """Override: Eq. (4) kernels."""
+    ppo_n_steps: int | None = None
+    """Override: PPO rollout length (whole episodes until at least this many steps)."""
+
+    @property
+    def agent(self) -> AgentConfig:
+        """The method's preset with this command's overrides applied."""
+        base = preset(self.method)
+        sac = {
+            k: getattr(self, k)
+            for k in (
+                "positive_ratio",
+                "actor_lr",
+                "critic_lr",
+                "batch_size",
+                "tau",
+                "cool_down_threshold",
+                "alpha_cool",
+                "cool_down_mode",
+            )
+            if getattr(self, k) is not None
+        }
+        top = {k: getattr(self, k) for k in ("gamma", "success_score") if getattr(self, k) is not None}
+        net = {}
+        if self.encoder_channels is not None:
+            net["encoder_channels"] = self.encoder_channels
+        ppo = {"n_steps": self.ppo_n_steps} if self.ppo_n_steps is not None else {}
+        return dataclasses.replace(
+            base,
+            sac=dataclasses.replace(base.sac, **sac),
+            ppo=dataclasses.replace(base.ppo, **ppo),
+            network=dataclasses.replace(base.network, **net),
+            **top,
+        )
+
+    def __post_init__(self) -> None:
+        if self.episodes < 1:
+            raise ValueError(f"episodes must be at least 1, got {self.episodes}")
+        if self.checkpoint_every < 1:
+            raise ValueError(f"checkpoint_every must be at least 1, got {self.checkpoint_every}")
+        if self.trajectory_every < 0:
+            raise ValueError(f"trajectory_every must be >= 0, got {self.trajectory_every}")
+        preset(self.method)  # a clear error for an unknown method

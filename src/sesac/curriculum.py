@@ -1,0 +1,159 @@
+"""The stepwise curriculum of SeSAC (Section 3.3, Algorithm 2, Table 4), and the episode hook.
+
+An :class:`EpisodeHook` is told each finished episode's score (Stable-Baselines3 callback
+style: the public ``on_episode_end`` calls the subclass's ``_on_episode_end``) and returns
+whether it changed something. :class:`StepwiseCurriculum` is one: after ``n_required``
+consecutive episodes with score >= R_s it moves one level toward the final goal and sets the new
+criterion on the environment; a non-success resets the count; at the final goal it stays.
+
+Two readings of Algorithm 2 are settled here: the count restarts at 0 after a level-up (the
+pseudocode never resets it, so ``N_C = N`` would never hold again), and reaching the final goal
+ends the curriculum, not the training (the paper trains on after episode 842).
+
+Levels are integers, 0 the initial goal; a level's criterion is computed from the integer, with
+``round`` so that 2.0 - 19 * 0.1 is exactly 0.1.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Any
+
+from sesac.config import CurriculumConfig
+from sesac.envs.criteria import Criterion, MtcmCriterion, PamCriterion
+
+_DECIMALS = 9
+
+
+class EpisodeHook:
+    """Something the training loop tells about every finished episode."""
+
+    def on_episode_end(self, score: float) -> bool:
+        """Report an episode's score; returns True when the hook changed its state's effect."""
+        return self._on_episode_end(float(score))
+
+    def _on_episode_end(self, score: float) -> bool:
+        raise NotImplementedError
+
+    def state_dict(self) -> dict[str, Any]:
+        """Plain values that restore the hook (for checkpoints)."""
+        raise NotImplementedError
+
+    def load_state_dict(self, state: dict[str, Any]) -> None:
+        """Restore from :meth:`state_dict`."""
+        raise NotImplementedError
+
+
+def _n_steps(initial: float, final: float, step: float) -> int:
+    n = round((initial - final) / step)
+    if n < 0 or abs(initial - n * step - final) > 1e-6 * max(1.0, abs(step)):
+        raise ValueError(f"{initial} -> {final} is not a whole number of steps of {step}")
+    return int(n)
+
+
+@dataclass(frozen=True)
+class Schedule:
+    """The criteria of all levels of one mission, from the initial (0) to the final goal."""
+
+    mission: str
+    levels: tuple[Criterion, ...]
+    n_required: int
+
+    @property
+    def final_level(self) -> int:
+        """Index of the final goal."""
+        return len(self.levels) - 1
+
+    @classmethod
+    def for_mission(cls, mission: str, cfg: CurriculumConfig = CurriculumConfig()) -> "Schedule":
+        """Table 4's schedule of ``mission`` ("pam" or "mtcm"), from ``cfg``."""
+        if mission == "pam":
+            n = _n_steps(cfg.pam_initial_radius_km, cfg.pam_final_radius_km, cfg.pam_step_km)
+            levels = tuple(
+                PamCriterion(radius_km=round(cfg.pam_initial_radius_km - i * cfg.pam_step_km, _DECIMALS))
+                for i in range(n + 1)
+            )
+            return cls("pam", levels, cfg.pam_n_required)
+        if mission == "mtcm":
+            n_d = _n_steps(cfg.mtcm_initial_distance_km, cfg.mtcm_final_distance_km, cfg.mtcm_distance_step_km)
+            n_a = _n_steps(cfg.mtcm_initial_angle_deg, cfg.mtcm_final_angle_deg, cfg.mtcm_angle_step_deg)
+            # Both shrink together; if one has fewer steps it waits at its final value.
+            levels = tuple(
+                MtcmCriterion(
+                    distance_km=round(cfg.mtcm_initial_distance_km - min(i, n_d) * cfg.mtcm_distance_step_km, _DECIMALS),
+                    angle_deg=round(cfg.mtcm_initial_angle_deg - min(i, n_a) * cfg.mtcm_angle_step_deg, _DECIMALS),
+                    hold_steps=cfg.mtcm_hold_steps,
+                )
+                for i in range(max(n_d, n_a) + 1)
+            )
+            return cls("mtcm", levels, cfg.mtcm_n_required)
+        raise ValueError(f"unknown mission {mission!r}; choose 'pam' or 'mtcm'")
+
+
+class StepwiseCurriculum(EpisodeHook):
+    """Algorithm 2: move one level toward the final goal after N consecutive successes.
+
+    ``enabled=False`` gives the fixed criterion of the non-curriculum methods: the final goal from
+    the start, never changed. ``env`` (optional) gets ``env.unwrapped.set_criterion`` at every
+    change and at construction.
+    """
+
+    def __init__(
+        self,
+        schedule: Schedule,
+        success_score: float = 490.0,
+        *,
+        enabled: bool = True,
+        env=None,
+    ) -> None:
+        self.schedule = schedule
+        self.success_score = float(success_score)
+        self.enabled = bool(enabled)
+        self.level = 0 if enabled else schedule.final_level
+        self.n_consecutive = 0
+        self.env = env
+        self.apply()
+
+    @property
+    def criterion(self) -> Criterion:
+        """The criterion in force."""
+        return self.schedule.levels[self.level]
+
+    @property
+    def is_final(self) -> bool:
+        """The final goal is in force."""
+        return self.level == self.schedule.final_level
+
+    def attach(self, env) -> None:
+        """Drive ``env`` from now on and set the current criterion on it."""
+        self.env = env
+        self.apply()
+
+    def apply(self) -> None:
+        """Set the current criterion on the attached environment."""
+        if self.env is not None:
+            self.env.unwrapped.set_criterion(self.criterion)
+
+    def _on_episode_end(self, score: float) -> bool:
+        if not self.enabled or self.is_final:
+            return False
+        if score >= self.success_score:
+            self.n_consecutive += 1
+        else:
+            self.n_consecutive = 0
+        if self.n_consecutive >= self.schedule.n_required:
+            self.level += 1
+            self.n_consecutive = 0
+            self.apply()
+            return True
+        return False
+
+    def state_dict(self) -> dict[str, Any]:
+        """Level and consecutive count."""
+        return {"level": self.level, "n_consecutive": self.n_consecutive}
+
+    def load_state_dict(self, state: dict[str, Any]) -> None:
+        """Restore the level and the count, and set the criterion on the environment."""
+        self.level = int(state["level"])
+        self.n_consecutive = int(state["n_consecutive"])
+        self.apply()

@@ -1,0 +1,212 @@
+"""Metrics of a run (SPEC section 7, the paper's Tables 5 and 6) and ``sesac evaluate``.
+
+:func:`summarize_episodes` reads ``episodes.csv`` and gives the table figures: minimum, maximum
+and mean score, cumulative successes, the first convergent episode; for a curriculum run also the
+"final goal" part (episodes from the first one with the final goal in force).
+
+First convergent episode (Eq. 7): the paper's inequality ``sum_{i=0}^{50} (R_{t-i} - R_s) <
+R_s / 2`` holds for every failing run, so it is read as the first episode t whose last 51 scores
+satisfy ``sum (R_{t-i} - R_s) > -R_s / 2``: their mean is within R_s / 102 of R_s, or above.
+
+:func:`evaluate` flies a run's final policy deterministically (``tanh`` of the mean) under the
+final goal and writes a trajectory plot and a Tacview ACMI file of its first episode.
+"""
+
+from __future__ import annotations
+
+import csv
+import json
+import math
+from dataclasses import dataclass, fields
+from pathlib import Path
+from typing import Annotated, Any
+
+import numpy as np
+import tyro
+
+CONVERGENCE_WINDOW = 51
+
+
+def first_convergent_episode(scores: np.ndarray, success_score: float = 490.0, window: int = CONVERGENCE_WINDOW) -> int | None:
+    """The first episode index t >= window - 1 whose last ``window`` scores satisfy Eq. (7) as read here."""
+    scores = np.asarray(scores, np.float64)
+    if len(scores) < window:
+        return None
+    c = np.concatenate([[0.0], np.cumsum(scores - success_score)])
+    sums = c[window:] - c[:-window]  # sums[j] covers episodes j .. j + window - 1
+    hits = np.flatnonzero(sums > -success_score / 2.0)
+    return int(hits[0] + window - 1) if len(hits) else None
+
+
+def _stats(scores: np.ndarray, successes: np.ndarray, success_score: float, offset: int = 0) -> dict[str, Any]:
+    if len(scores) == 0:
+        return {"episodes": 0, "min_score": None, "max_score": None, "mean_score": None, "successes": 0,
+                "first_convergent_episode": None}
+    fce = first_convergent_episode(scores, success_score)
+    return {
+        "episodes": int(len(scores)),
+        "min_score": float(scores.min()),
+        "max_score": float(scores.max()),
+        "mean_score": float(scores.mean()),
+        "successes": int(successes.sum()),
+        "first_convergent_episode": None if fce is None else fce + offset,
+    }
+
+
+def summarize_episodes(path: str | Path, success_score: float = 490.0) -> dict[str, Any]:
+    """Table 5/6 figures of one run's ``episodes.csv`` ("entire" at the top, then ``final_goal``).
+
+    ``successes`` counts mission successes (``is_success``); ``score_successes`` counts
+    score >= R_s (the algorithms' test) and ``success_disagreements`` how often the two differ.
+    """
+    with open(path, newline="") as f:
+        rows = list(csv.DictReader(f))
+    scores = np.array([float(r["score"]) for r in rows])
+    is_success = np.array([int(r["is_success"]) for r in rows], bool)
+    score_success = np.array([int(r["score_success"]) for r in rows], bool)
+    final_goal = np.array([int(r["final_goal"]) for r in rows], bool)
+    out = _stats(scores, is_success, success_score)
+    out["score_successes"] = int(score_success.sum())
+    out["success_disagreements"] = int((is_success != score_success).sum())
+    first_final = int(np.argmax(final_goal)) if final_goal.any() else None
+    out["final_goal_first_episode"] = first_final
+    if first_final is None:
+        out["final_goal"] = _stats(scores[:0], is_success[:0], success_score)
+    else:
+        part = slice(first_final, None)
+        ok = is_success[part] & final_goal[part]
+        out["final_goal"] = _stats(scores[part], ok, success_score, offset=first_final)
+    return out
+
+
+# ---- sesac evaluate -------------------------------------------------------------------------------
+@dataclass(frozen=True)
+class EvaluateArgs:
+    """``sesac evaluate RUN``: fly the final policy of a run deterministically."""
+
+    run_dir: Annotated[Path, tyro.conf.Positional]
+    """Run folder written by ``sesac train``."""
+    episodes: int = 10
+    """Episodes to fly."""
+    seed: int = 0
+    """Seed of the evaluation episodes' resets."""
+    out: Path | None = None
+    """Where to write the results (default RUN/eval)."""
+
+
+def load_train_config(run_dir: Path):
+    """The :class:`~sesac.config.TrainConfig` saved in ``run_dir/config.yaml``."""
+    import yaml
+
+    from sesac.config import TrainConfig
+
+    saved = yaml.safe_load((Path(run_dir) / "config.yaml").read_text())
+    names = {f.name for f in fields(TrainConfig)}
+    kwargs = {k: v for k, v in saved.items() if k in names}
+    kwargs["out"] = Path(kwargs["out"])
+    return TrainConfig(**kwargs)
+
+
+def load_policy(run_dir: Path, obs_shape: tuple[int, ...], action_dim: int):
+    """(actor module, parameters) of ``run_dir/policy.msgpack``."""
+    import flax.serialization
+    import jax
+    import jax.numpy as jnp
+
+    from sesac.agents.networks import Actor
+
+    agent = load_train_config(run_dir).agent
+    net = agent.network
+    actor = Actor(action_dim, tuple(net.hidden_sizes), net.encoder_channels, net.log_std_min, net.log_std_max,
+                  state_dependent_std=agent.algorithm == "sac")
+    template = actor.init(jax.random.PRNGKey(0), jnp.zeros((1, *obs_shape), jnp.float32))
+    params = flax.serialization.from_bytes(template, (Path(run_dir) / "policy.msgpack").read_bytes())
+    return actor, params
+
+
+def evaluate(run_dir: str | Path, episodes: int = 10, seed: int = 0, *, env=None, out: str | Path | None = None) -> dict[str, Any]:
+    """Fly ``episodes`` deterministic episodes under the final goal; results dict (also results.json)."""
+    import jax
+    import jax.numpy as jnp
+
+    from sesac.agents.networks import to_env_action
+    from sesac.curriculum import Schedule
+    from sesac.training import _sample, episode_seed, make_env, trajectory_from_samples
+    from sesac.viz.trajectory import plot_trajectory
+
+    run_dir = Path(run_dir)
+    cfg = load_train_config(run_dir)
+    if env is None:
+        env = make_env(cfg)
+    schedule = Schedule.for_mission(cfg.mission, cfg.agent.curriculum)
+    final = schedule.levels[-1]
+    env.unwrapped.set_criterion(final)
+    actor, params = load_policy(run_dir, env.observation_space.shape, int(np.prod(env.action_space.shape)))
+    policy = jax.jit(lambda p, o: jnp.tanh(actor.apply(p, o[None])[0][0]))
+    out_dir = Path(out) if out is not None else run_dir / "eval"
+    out_dir.mkdir(parents=True, exist_ok=True)
+
+    scores, successes, first = [], [], None
+    for i in range(episodes):
+        obs, info = env.reset(seed=episode_seed(seed + 1_000_003, i))  # away from training seeds
+        path = [_sample(info, 0.0)]
+        score = 0.0
+        while True:
+            a = np.asarray(policy(params, jnp.asarray(obs)))
+            obs, r, terminated, truncated, info = env.step(to_env_action(a, env.action_space.low, env.action_space.high))
+            score += float(r)
+            path.append(_sample(info, float(len(path))))
+            if terminated or truncated:
+                break
+        scores.append(score)
+        successes.append(bool(info.get("is_success", False)))
+        if first is None and path[0][1] is not None:
+            first = trajectory_from_samples(
+                cfg.mission,
+                path,
+                episode=i,
+                score=score,
+                is_success=successes[-1],
+                crit_radius_km=getattr(final, "radius_km", math.nan),
+                crit_distance_km=getattr(final, "distance_km", math.nan),
+                crit_angle_deg=getattr(final, "angle_deg", math.nan),
+            )
+    scores_a = np.array(scores)
+    result = {
+        "run_dir": str(run_dir),
+        "episodes": episodes,
+        "success_rate": float(np.mean(successes)),
+        "successes": int(np.sum(successes)),
+        "mean_score": float(scores_a.mean()),
+        "std_score": float(scores_a.std()),
+        "min_score": float(scores_a.min()),
+        "max_score": float(scores_a.max()),
+        "scores": [float(s) for s in scores],
+        "files": {},
+    }
+    if first is not None:
+        first.save(out_dir / "trajectory.npz")
+        result["files"]["trajectory_png"] = str(plot_trajectory(first, out_dir / "trajectory.png"))
+        try:
+            from sesac.viz.acmi import write_acmi
+        except ImportError:  # the ACMI writer is optional
+            write_acmi = None
+        if write_acmi is not None:
+            result["files"]["acmi"] = str(write_acmi(first, out_dir / "episode.acmi"))
+    (out_dir / "results.json").write_text(json.dumps(result, indent=2))
+    return result
+
+
+def evaluate_cli(args: EvaluateArgs) -> int:
+    """``sesac evaluate``: print success rate and score statistics; the exit code."""
+    if not (args.run_dir / "policy.msgpack").exists():
+        print(f"sesac evaluate: {args.run_dir} has no policy.msgpack (is the run finished?)")
+        return 2
+    r = evaluate(args.run_dir, args.episodes, args.seed, out=args.out)
+    print(
+        f"{r['episodes']} episodes: success rate {r['success_rate']:.0%}, score mean {r['mean_score']:.2f} "
+        f"(std {r['std_score']:.2f}, min {r['min_score']:.2f}, max {r['max_score']:.2f})"
+    )
+    for name, path in r["files"].items():
+        print(f"  {name}: {path}")
+    return 0

@@ -1,0 +1,170 @@
+"""SAC: the update, the positive buffer, the cool-down alpha, memory and checkpoints."""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+
+import jax
+import numpy as np
+import pytest
+
+from sesac.agents import sac
+from sesac.agents.buffers import ReplayBuffer
+from sesac.agents.networks import TemporalEncoder, to_env_action
+from sesac.agents.sac import CoolDownAlpha, SACLearner
+from sesac.config import preset
+from sesac.training import load_checkpoint, save_checkpoint
+
+OBS = (15, 18)
+
+
+def _learner(method="sac-pc", **sac_overrides) -> SACLearner:
+    cfg = preset(method)
+    cfg = dataclasses.replace(cfg, sac=dataclasses.replace(cfg.sac, batch_size=8, **sac_overrides))
+    return SACLearner(cfg, OBS, 4, seed=0, learning_starts=0)
+
+
+def _episode(learner: SACLearner, rewards, tag: float) -> None:
+    """Feed one synthetic episode whose actions carry ``tag``; then end it."""
+    learner.begin_episode(np.zeros(OBS, np.float32))
+    for t, r in enumerate(rewards):
+        obs = np.full(OBS, 0.01 * t, np.float32)
+        learner.observe(np.array([tag, 0.0, 0.0, 0.0], np.float32), r, t == len(rewards) - 1, False, obs)
+    learner.end_episode(float(sum(rewards)), len(rewards))
+
+
+def test_encoder_is_eq4_weighted_sum_of_frames():
+    enc = TemporalEncoder(1)
+    obs = np.random.default_rng(0).normal(size=(2, 15, 18)).astype(np.float32)
+    params = enc.init(jax.random.PRNGKey(0), obs)
+    w = np.asarray(params["params"]["kernel"])[:, 0]
+    b = float(params["params"]["bias"][0])
+    expected = np.einsum("btf,t->bf", obs, w) + b
+    np.testing.assert_allclose(np.asarray(enc.apply(params, obs)), expected, rtol=1e-5, atol=1e-6)
+    assert enc.apply(params, obs).shape == (2, 18)
+    assert TemporalEncoder(3).init_with_output(jax.random.PRNGKey(0), obs)[0].shape == (2, 54)
+
+
+def test_to_env_action_maps_unit_box_to_env_box():
+    low, high = np.array([-1, -1, 0, -1], np.float32), np.array([1, 1, 1, 1], np.float32)
+    np.testing.assert_allclose(to_env_action(np.array([-1, 1, -1, 0]), low, high), [-1, 1, 0, 0])
+    np.testing.assert_allclose(to_env_action(np.array([0, 0, 1, 0.5]), low, high), [0, 0, 1, 0.5])
+
+
+def test_update_moves_targets_by_tau_and_tunes_alpha_only_when_asked():
+    nets = sac.make_nets(4, tau=0.5)
+    state = sac.init_state(nets, jax.random.PRNGKey(0), OBS)
+    buf = ReplayBuffer(100)
+    buf.start_episode(np.zeros(18))
+    for t in range(30):
+        buf.add(np.zeros(4), 1.0, t == 29, np.full(18, 0.1 * t))
+    batch = buf.sample(16, np.random.default_rng(0))
+    before = jax.tree_util.tree_map(np.asarray, state)
+    state, m = sac.update(state, batch, jax.random.PRNGKey(1), nets=nets, tune_alpha=True)
+    assert all(np.isfinite(float(v)) for v in m.values())
+    assert float(state.log_alpha) != float(before.log_alpha)
+    leaf = lambda p: np.asarray(jax.tree_util.tree_leaves(p)[0])  # noqa: E731
+    np.testing.assert_allclose(
+        leaf(state.target_critic_params), 0.5 * leaf(state.critic_params) + 0.5 * leaf(before.target_critic_params), rtol=1e-5
+    )
+    frozen_alpha = float(state.log_alpha)
+    state, _ = sac.update(state, batch, jax.random.PRNGKey(2), nets=nets, tune_alpha=False)
+    assert float(state.log_alpha) == frozen_alpha
+
+
+def test_sampled_actions_are_in_the_unit_box_and_deterministic_is_tanh_mean():
+    learner = _learner()
+    obs = np.random.default_rng(0).normal(size=OBS).astype(np.float32)
+    a = np.stack([learner.act(obs) for _ in range(20)])
+    assert a.shape == (20, 4) and np.all(np.abs(a) <= 1.0)
+    mean, _ = learner.nets.actor.apply(learner.actor_params, obs[None])
+    np.testing.assert_allclose(learner.act(obs, deterministic=True), np.tanh(np.asarray(mean[0])), rtol=1e-6)
+
+
+def test_only_successful_episodes_reach_the_positive_buffer():
+    learner = _learner("sac-p")
+    _episode(learner, [100.0] * 5, tag=0.5)  # score 500 >= 490
+    _episode(learner, [1.0] * 7, tag=-0.5)  # failure
+    _episode(learner, [489.0, 0.5], tag=-0.25)  # 489.5 < 490: failure
+    _episode(learner, [245.0, 245.0], tag=0.25)  # exactly R_s: success
+    assert len(learner.replay) == 5 + 7 + 2 + 2
+    assert len(learner.positive) == 5 + 2
+    pos = learner.positive.gather(np.flatnonzero(learner.positive.valid))
+    assert set(pos.actions[:, 0].tolist()) == {0.5, 0.25}
+
+
+def test_no_positive_buffer_for_plain_sac():
+    learner = _learner("sac")
+    _episode(learner, [100.0] * 5, tag=0.5)
+    assert learner.positive is None and learner.summary()["positive_size"] == 0
+
+
+def test_alpha_tuned_before_and_frozen_after_the_50th_success():
+    learner = _learner("sac-pc")
+    alphas = []
+    for i in range(49):
+        _episode(learner, [500.0] if i % 2 == 0 else [500.0, 0.0], tag=0.1)
+        alphas.append(learner.alpha)
+        _episode(learner, [0.0, 0.0], tag=0.2)  # failures do not reset the cumulative count
+    assert learner.cool_down.n_successes == 49 and not learner.cool_down.frozen
+    assert len(set(alphas)) == len(alphas)  # tuned after every episode
+    _episode(learner, [500.0], tag=0.1)
+    assert learner.cool_down.frozen
+    assert learner.alpha == pytest.approx(0.01, rel=1e-6)
+    for _ in range(3):
+        _episode(learner, [0.0, 1.0, 2.0], tag=0.3)
+        assert learner.alpha == pytest.approx(0.01, rel=1e-6)
+
+
+def test_sac_without_cool_down_keeps_tuning():
+    learner = _learner("sac-p", cool_down_threshold=2)
+    for _ in range(3):
+        _episode(learner, [500.0], tag=0.1)
+    assert not learner.cool_down.frozen and learner.alpha != pytest.approx(0.01)
+
+
+def test_consecutive_cool_down_restarts_count():
+    hook = CoolDownAlpha(threshold=3, mode="consecutive")
+    assert [hook.on_episode_end(s) for s in (500, 500, 0, 500, 500)] == [False] * 5
+    assert hook.n_successes == 2
+    assert hook.on_episode_end(490) is True and hook.frozen
+    cumulative = CoolDownAlpha(threshold=3)
+    assert [cumulative.on_episode_end(s) for s in (500, 0, 500, 0, 500)][-1] is True
+    with pytest.raises(ValueError):
+        CoolDownAlpha(mode="sometimes")
+
+
+def test_full_buffers_and_checkpoint_stay_under_30_mb(tmp_path):
+    learner = _learner("sac-pc")
+    rng = np.random.default_rng(0)
+    for buf in (learner.replay, learner.positive):
+        for e in range(100_000 // 500 + 2):
+            n = 499
+            buf.add_episode(
+                rng.normal(size=18), rng.uniform(-1, 1, (n, 4)), rng.normal(size=n), np.arange(n) == n - 1, rng.normal(size=(n, 18))
+            )
+        assert len(buf) >= 99_000
+    assert learner.replay.nbytes + learner.positive.nbytes < 30e6
+    arrays, meta = learner.checkpoint()
+    save_checkpoint(tmp_path / "c.npz", arrays, meta)
+    assert (tmp_path / "c.npz").stat().st_size < 30e6
+
+
+def test_learner_checkpoint_round_trip(tmp_path):
+    a = _learner("sac-pc")
+    for i in range(4):
+        _episode(a, [500.0, 1.0] if i % 2 else [1.0, 2.0, 3.0], tag=0.1 * i)
+    arrays, meta = a.checkpoint()
+    save_checkpoint(tmp_path / "c.npz", arrays, {"learner": meta})
+    b = _learner("sac-pc")
+    arrays2, meta2 = load_checkpoint(tmp_path / "c.npz")
+    b.restore(arrays2, meta2["learner"])
+    obs = np.ones(OBS, np.float32)
+    np.testing.assert_array_equal(a.act(obs), b.act(obs))
+    _episode(a, [5.0, 6.0], tag=0.9)
+    _episode(b, [5.0, 6.0], tag=0.9)
+    assert a.alpha == b.alpha and a.summary() == b.summary()
+    la, lb = (jax.tree_util.tree_leaves(x.state) for x in (a, b))
+    assert all(np.array_equal(x, y) for x, y in zip(la, lb))
+    assert math.isfinite(a.alpha)

@@ -1,0 +1,71 @@
+"""Settings: the paper's defaults, the five presets, the train command's parsing."""
+
+from __future__ import annotations
+
+import dataclasses
+from pathlib import Path
+
+import pytest
+import tyro
+
+from sesac.config import METHODS, AgentConfig, SACConfig, TrainConfig, preset
+
+
+def test_paper_defaults():
+    a = AgentConfig()
+    assert a.gamma == 0.99 and a.success_score == 490.0
+    assert a.network.hidden_sizes == (128, 64, 32, 32) and a.network.encoder_channels == 1
+    s = a.sac
+    assert (s.actor_lr, s.critic_lr, s.batch_size, s.tau) == (1e-4, 1e-3, 128, 1e-4)
+    assert (s.replay_capacity, s.positive_capacity, s.positive_ratio) == (100_000, 100_000, 0.75)
+    assert (s.cool_down_threshold, s.alpha_cool, s.cool_down_mode) == (50, 0.01, "cumulative")
+    c = a.curriculum
+    assert (c.pam_initial_radius_km, c.pam_final_radius_km, c.pam_step_km, c.pam_n_required) == (2.0, 0.1, 0.1, 5)
+    assert (c.mtcm_initial_distance_km, c.mtcm_final_distance_km, c.mtcm_n_required) == (3.5, 2.4, 10)
+    assert (c.mtcm_initial_angle_deg, c.mtcm_final_angle_deg, c.mtcm_angle_step_deg) == (45.0, 12.0, 3.0)
+
+
+def test_presets_are_one_config_with_parts_switched_on():
+    flags = {m: (p.algorithm, p.positive_buffer, p.cool_down_alpha, p.stepwise_curriculum) for m in METHODS for p in [preset(m)]}
+    assert flags == {
+        "ppo": ("ppo", False, False, False),
+        "sac": ("sac", False, False, False),
+        "sac-p": ("sac", True, False, False),
+        "sac-pc": ("sac", True, True, False),
+        "sesac": ("sac", True, True, True),
+    }
+    assert all(isinstance(preset(m), AgentConfig) for m in METHODS)
+
+
+def test_unknown_preset_is_a_clear_error():
+    with pytest.raises(ValueError, match="unknown method 'sac-x'.*sesac"):
+        preset("sac-x")
+
+
+def test_configs_are_frozen():
+    with pytest.raises(dataclasses.FrozenInstanceError):
+        SACConfig().tau = 0.1  # type: ignore[misc]
+
+
+def test_field_docstrings_reach_the_help(capsys):
+    with pytest.raises(SystemExit):
+        tyro.cli(TrainConfig, args=["--help"])
+    text = " ".join(capsys.readouterr().out.split())
+    for phrase in ("Method preset", "Override: share of a batch from the positive buffer", "Run folder"):
+        assert phrase in text
+
+
+def test_train_command_parses_with_overrides():
+    cfg = tyro.cli(
+        TrainConfig,
+        args=["--mission", "mtcm", "--method", "sac-p", "--episodes", "3", "--seed", "2", "--out", "x", "--positive-ratio", "0.5",
+              "--updates", "step"],
+    )
+    assert (cfg.mission, cfg.method, cfg.episodes, cfg.seed, cfg.out, cfg.updates) == ("mtcm", "sac-p", 3, 2, Path("x"), "step")
+    assert cfg.agent.sac.positive_ratio == 0.5 and cfg.agent.positive_buffer
+    assert TrainConfig(method="sac").agent.sac.positive_ratio == 0.75
+
+
+def test_train_config_validation():
+    with pytest.raises(ValueError, match="episodes"):
+        TrainConfig(episodes=0)

@@ -1,0 +1,81 @@
+"""The stepwise curriculum (Algorithm 2, Table 4) against a stub environment."""
+
+from __future__ import annotations
+
+import pytest
+
+from sesac.config import CurriculumConfig
+from sesac.curriculum import Schedule, StepwiseCurriculum
+from sesac.envs.criteria import MtcmCriterion, PamCriterion
+
+
+class _StubEnv:
+    """Records the criteria set on it, as ``env.unwrapped.set_criterion`` would."""
+
+    def __init__(self) -> None:
+        self.criteria = []
+        self.unwrapped = self
+
+    def set_criterion(self, c) -> None:
+        self.criteria.append(c)
+
+
+def test_pam_schedule_is_table_4_exactly():
+    s = Schedule.for_mission("pam")
+    assert len(s.levels) == 20 and s.final_level == 19 and s.n_required == 5
+    assert s.levels[0] == PamCriterion(2.0)
+    assert s.levels[19].radius_km == 0.1  # exactly, no float drift
+    assert [c.radius_km for c in s.levels[:3]] == [2.0, 1.9, 1.8]
+    assert s.levels[10].radius_km == 1.0
+
+
+def test_mtcm_schedule_is_table_4_exactly():
+    s = Schedule.for_mission("mtcm")
+    assert len(s.levels) == 12 and s.n_required == 10
+    assert s.levels[0] == MtcmCriterion(3.5, 45.0, 5)
+    assert s.levels[-1] == MtcmCriterion(2.4, 12.0, 5)
+    assert s.levels[1] == MtcmCriterion(3.4, 42.0, 5)
+
+
+def test_schedule_errors():
+    with pytest.raises(ValueError, match="mission"):
+        Schedule.for_mission("dogfight")
+    with pytest.raises(ValueError, match="whole number"):
+        Schedule.for_mission("pam", CurriculumConfig(pam_step_km=0.3))
+
+
+def test_steps_after_n_consecutive_successes_and_resets_on_failure():
+    env = _StubEnv()
+    cur = StepwiseCurriculum(Schedule.for_mission("pam"), 490.0, env=env)
+    assert env.criteria == [PamCriterion(2.0)] and cur.level == 0
+    assert [cur.on_episode_end(s) for s in (500, 500, 500, 500)] == [False] * 4
+    assert cur.on_episode_end(489.9) is False and cur.n_consecutive == 0  # a failure resets the count
+    assert [cur.on_episode_end(500) for _ in range(5)] == [False] * 4 + [True]
+    assert cur.level == 1 and env.criteria[-1] == PamCriterion(1.9) and cur.n_consecutive == 0
+    assert cur.on_episode_end(490.0) is False and cur.n_consecutive == 1  # score == R_s counts
+
+
+def test_stops_at_the_final_goal():
+    env = _StubEnv()
+    cur = StepwiseCurriculum(Schedule.for_mission("mtcm"), 490.0, env=env)
+    changes = sum(cur.on_episode_end(500) for _ in range(10 * 11))
+    assert changes == 11 and cur.is_final and cur.criterion == MtcmCriterion(2.4, 12.0, 5)
+    assert not any(cur.on_episode_end(500) for _ in range(50))
+    assert cur.level == 11 and len(env.criteria) == 12
+
+
+def test_disabled_curriculum_is_the_final_goal():
+    env = _StubEnv()
+    cur = StepwiseCurriculum(Schedule.for_mission("pam"), enabled=False, env=env)
+    assert cur.level == 19 and cur.is_final and env.criteria == [PamCriterion(0.1)]
+    assert not any(cur.on_episode_end(500) for _ in range(10))
+
+
+def test_state_round_trip_sets_the_criterion():
+    a = StepwiseCurriculum(Schedule.for_mission("pam"))
+    for _ in range(13):
+        a.on_episode_end(500)
+    env = _StubEnv()
+    b = StepwiseCurriculum(Schedule.for_mission("pam"), env=env)
+    b.load_state_dict(a.state_dict())
+    assert (b.level, b.n_consecutive) == (2, 3) and env.criteria[-1] == PamCriterion(1.8)

@@ -1,0 +1,233 @@
+"""The training loop on the toy env: determinism, resume, errors, the run folder, evaluation."""
+
+from __future__ import annotations
+
+import csv
+import json
+import os
+import signal
+
+import numpy as np
+import pytest
+import yaml
+
+import sesac.training as training
+from sesac.config import TrainConfig
+from sesac.evaluation import evaluate, first_convergent_episode, summarize_episodes
+from sesac.training import CSV_COLUMNS, CheckpointError, ConfigMismatchError, train
+from sesac.viz.trajectory import Trajectory
+from tests.toy_env import ToyReachEnv
+
+
+def toy() -> ToyReachEnv:
+    # Starts 2.5 away: the PAM curriculum's first radius (2.0) takes a few good steps.
+    return ToyReachEnv(start_distance=2.5, step_size=0.3, arena=4.0, max_steps=12)
+
+
+def cfg_for(tmp_path, name="run", **kw) -> TrainConfig:
+    base = dict(
+        mission="pam", method="sesac", episodes=10, seed=0, out=tmp_path / name, learning_starts=30,
+        checkpoint_every=4, trajectory_every=5, progress=False, batch_size=16, ppo_n_steps=40,
+    )
+    base.update(kw)
+    return TrainConfig(**base)
+
+
+def rows(run_dir) -> list[dict]:
+    with open(run_dir / "episodes.csv", newline="") as f:
+        return [{k: v for k, v in r.items() if k != "wall_time_s"} for r in csv.DictReader(f)]
+
+
+def test_same_seed_same_episodes(tmp_path):
+    train(cfg_for(tmp_path, "a", episodes=6), env=toy())
+    train(cfg_for(tmp_path, "b", episodes=6), env=toy())
+    train(cfg_for(tmp_path, "c", episodes=6, seed=1), env=toy())
+    assert rows(tmp_path / "a") == rows(tmp_path / "b")
+    assert [r["score"] for r in rows(tmp_path / "a")] != [r["score"] for r in rows(tmp_path / "c")]
+
+
+class _CrashAt(ToyReachEnv):
+    """The toy env, raising at the reset of episode ``n`` (a crash between checkpoints)."""
+
+    def __init__(self, n: int) -> None:
+        super().__init__(start_distance=2.5, step_size=0.3, arena=4.0, max_steps=12)
+        self.n, self.resets = n, 0
+
+    def reset(self, **kw):
+        if self.resets == self.n:
+            raise RuntimeError("simulated crash")
+        self.resets += 1
+        return super().reset(**kw)
+
+
+@pytest.mark.parametrize(("method", "updates"), [("sesac", "episode"), ("sac", "step"), ("ppo", "episode")])
+def test_resume_equals_uninterrupted(tmp_path, method, updates):
+    full = cfg_for(tmp_path, "full", method=method, updates=updates)
+    train(full, env=toy())
+    part = cfg_for(tmp_path, "part", method=method, updates=updates)
+    with pytest.raises(RuntimeError, match="simulated crash"):
+        train(part, env=_CrashAt(6))  # checkpoint at 4, episodes.csv has 6 rows
+    assert len(rows(tmp_path / "part")) == 6
+    summary = train(part, env=toy(), stop_after=3)  # resumes at 4, stops after 7 with a checkpoint
+    assert summary["finished"] is False and len(rows(tmp_path / "part")) == 7
+    summary = train(part, env=toy())
+    assert summary["finished"] is True
+    assert rows(tmp_path / "part") == rows(tmp_path / "full")
+    assert (tmp_path / "part" / "policy.msgpack").read_bytes() == (tmp_path / "full" / "policy.msgpack").read_bytes()
+    if method != "ppo":
+        assert float(rows(tmp_path / "full")[-1]["updates"]) > 0
+
+
+class _InterruptAt(ToyReachEnv):
+    """Sends itself SIGINT at the first step of episode ``n``, as Ctrl-C would."""
+
+    def __init__(self, n: int) -> None:
+        super().__init__(start_distance=2.5, step_size=0.3, arena=4.0, max_steps=12)
+        self.n, self.resets = n, 0
+
+    def reset(self, **kw):
+        self.resets += 1
+        return super().reset(**kw)
+
+    def step(self, action):
+        if self.resets == self.n + 1 and self._t == 0:  # episodes 0 .. n have been reset
+            os.kill(os.getpid(), signal.SIGINT)
+        return super().step(action)
+
+
+def test_ctrl_c_writes_a_checkpoint_and_the_run_resumes(tmp_path):
+    full = cfg_for(tmp_path, "full", episodes=8)
+    train(full, env=toy())
+    part = cfg_for(tmp_path, "part", episodes=8)
+    summary = train(part, env=_InterruptAt(5))
+    assert summary == {"finished": False, "episodes_done": 6, "run_dir": str(part.out)}
+    assert (part.out / "checkpoints" / "latest.npz").exists()
+    train(part, env=toy())
+    assert rows(part.out) == rows(full.out)
+
+
+def test_differing_config_is_an_error_naming_the_fields(tmp_path):
+    train(cfg_for(tmp_path, episodes=2), env=toy())
+    with pytest.raises(ConfigMismatchError, match=r"(?s)method: 'sesac' in config.yaml, 'sac' now.*seed: 0"):
+        train(cfg_for(tmp_path, episodes=2, method="sac", seed=3), env=toy())
+    # progress and out may differ
+    assert train(cfg_for(tmp_path, episodes=2, progress=True), env=toy())["finished"]
+
+
+def test_corrupt_checkpoint_is_a_clear_error_and_nothing_is_deleted(tmp_path):
+    cfg = cfg_for(tmp_path, episodes=6)
+    with pytest.raises(RuntimeError, match="simulated crash"):
+        train(cfg, env=_CrashAt(5))
+    ckpt = cfg.out / "checkpoints" / "latest.npz"
+    ckpt.write_bytes(b"not a checkpoint")
+    with pytest.raises(CheckpointError, match="Nothing was deleted"):
+        train(cfg, env=toy())
+    assert ckpt.read_bytes() == b"not a checkpoint" and len(rows(cfg.out)) == 5
+
+
+def test_cli_smoke_writes_every_file(tmp_path, monkeypatch, capsys):
+    from sesac.cli import main
+
+    monkeypatch.setattr(training, "make_env", lambda cfg: toy())
+    out = tmp_path / "cli"
+    args = ["train", "--mission", "pam", "--method", "sesac", "--episodes", "11", "--seed", "0", "--out", str(out),
+            "--learning-starts", "20", "--checkpoint-every", "5", "--trajectory-every", "5", "--batch-size", "16"]
+    assert main(args) == 0
+    assert "results in" in capsys.readouterr().out
+    cfg = yaml.safe_load((out / "config.yaml").read_text())
+    assert cfg["method"] == "sesac" and cfg["agent"]["stepwise_curriculum"] is True and cfg["agent"]["sac"]["batch_size"] == 16
+    with open(out / "episodes.csv", newline="") as f:
+        table = list(csv.reader(f))
+    assert tuple(table[0]) == CSV_COLUMNS and len(table) == 12
+    assert [int(r[0]) for r in table[1:]] == list(range(11))
+    assert any(p.name.startswith("events.out.tfevents") for p in (out / "tb").iterdir())
+    assert (out / "checkpoints" / "latest.npz").exists()
+    assert sorted(p.name for p in (out / "trajectories").iterdir()) == ["ep00000.npz", "ep00005.npz", "ep00010.npz"]
+    traj = Trajectory.load(out / "trajectories" / "ep00005.npz")
+    assert traj.mission == "pam" and traj.agent_enu_m.shape[1] == 3 and traj.episode == 5
+    assert np.isfinite(traj.crit_radius_km) and np.isnan(traj.crit_distance_km)
+    assert (out / "policy.msgpack").stat().st_size > 0
+    summary = json.loads((out / "summary.json").read_text())
+    assert summary["finished"] and summary["episodes"] == 11
+    assert main(args) == 0  # a finished run is not run again
+
+
+def test_episode_rows_follow_the_interface(tmp_path):
+    train(cfg_for(tmp_path, episodes=6, method="sac-pc"), env=toy())
+    r = rows(tmp_path / "run")
+    assert all(x["level"] == "19" and x["final_goal"] == "1" and x["crit_radius_km"] == "0.1" for x in r)
+    assert all(x["crit_distance_km"] == "" and x["failure"] in ("", "ground", "timeout") for x in r)
+    assert [int(x["env_steps"]) for x in r] == list(np.cumsum([int(x["steps"]) for x in r]))
+    ppo = cfg_for(tmp_path, "ppo", episodes=6, method="ppo")
+    train(ppo, env=toy())
+    assert all(x["alpha"] == "" and x["loss_alpha"] == "" for x in rows(ppo.out))
+
+
+def test_evaluate_writes_plot_and_acmi(tmp_path):
+    cfg = cfg_for(tmp_path, episodes=2)
+    train(cfg, env=toy())
+    result = evaluate(cfg.out, episodes=2, env=toy())
+    assert result["episodes"] == 2 and 0.0 <= result["success_rate"] <= 1.0
+    assert (cfg.out / "eval" / "trajectory.png").stat().st_size > 0
+    assert (cfg.out / "eval" / "results.json").exists()
+    if "acmi" in result["files"]:
+        assert (cfg.out / "eval" / "episode.acmi").stat().st_size > 0
+
+
+def test_first_convergent_episode_reads_eq7_as_documented():
+    rs = 490.0
+    assert first_convergent_episode(np.full(50, 500.0), rs) is None  # fewer than 51 episodes
+    scores = np.concatenate([np.full(100, -100.0), np.full(100, 500.0)])
+    t = first_convergent_episode(scores, rs)
+    # The mean of the 51 scores ending at t must be above R_s - R_s / 102.
+    assert scores[t - 50 : t + 1].mean() > rs - rs / 102 and scores[t - 51 : t].mean() <= rs - rs / 102
+    assert first_convergent_episode(np.full(300, -50.0), rs) is None
+
+
+def test_summary_has_entire_and_final_goal_parts(tmp_path):
+    path = tmp_path / "episodes.csv"
+    with open(path, "w", newline="") as f:
+        w = csv.writer(f)
+        w.writerow(CSV_COLUMNS)
+        for ep, (score, ok, fg) in enumerate([(-100, 0, 0), (500, 1, 0), (500, 1, 1), (-50, 0, 1), (505, 1, 1)]):
+            w.writerow([ep, score, ok, int(score >= 490), 10, 0, fg] + [""] * (len(CSV_COLUMNS) - 7))
+    s = summarize_episodes(path)
+    assert (s["episodes"], s["successes"], s["min_score"], s["max_score"]) == (5, 3, -100, 505)
+    assert s["final_goal_first_episode"] == 2
+    assert (s["final_goal"]["episodes"], s["final_goal"]["successes"]) == (3, 2)
+
+
+def test_evaluate_command_parses_a_positional_run_dir(tmp_path):
+    import tyro
+
+    from sesac.evaluation import EvaluateArgs, evaluate_cli
+
+    args = tyro.cli(EvaluateArgs, args=[str(tmp_path / "nothing"), "--episodes", "3"])
+    assert args.run_dir == tmp_path / "nothing" and args.episodes == 3
+    assert evaluate_cli(args) == 2  # no policy.msgpack: a clear message, not a traceback
+
+
+def test_trajectories_carry_attitude_when_the_env_gives_it(tmp_path):
+    class WithAttitude(ToyReachEnv):
+        def _info(self):
+            info = super()._info()
+            info["agent_rpy_rad"] = (0.1, 0.2, 0.3)
+            return info
+
+    cfg = cfg_for(tmp_path, episodes=1)
+    train(cfg, env=WithAttitude(start_distance=2.5, step_size=0.3, arena=4.0, max_steps=12))
+    traj = Trajectory.load(cfg.out / "trajectories" / "ep00000.npz")
+    np.testing.assert_allclose(traj.agent_rpy_deg[0], np.degrees([0.1, 0.2, 0.3]))
+
+
+def test_checkpoint_of_another_layout_is_a_clear_error(tmp_path):
+    cfg = cfg_for(tmp_path, episodes=6)
+    with pytest.raises(RuntimeError, match="simulated crash"):
+        train(cfg, env=_CrashAt(5))
+    ckpt = cfg.out / "checkpoints" / "latest.npz"
+    arrays, meta = training.load_checkpoint(ckpt)
+    del arrays["replay/frames"]
+    training.save_checkpoint(ckpt, arrays, meta)
+    with pytest.raises(CheckpointError, match="does not fit this run"):
+        train(cfg, env=toy())
+    assert len(rows(cfg.out)) == 5  # episodes.csv untouched
