@@ -1,0 +1,13 @@
+"""Experiments: running grids of methods x seeds (local pool or Ray), the paper's tables and figures.
+
+Modules:
+
+- :mod:`sesac.experiments.metrics`: per-run metrics of Tables 5 and 6 and the bootstrap interval.
+- :mod:`sesac.experiments.paper`: the paper's own figures, printed beside ours.
+- :mod:`sesac.experiments.grid`: ``sesac compare``, one training run per (method, seed).
+- :mod:`sesac.experiments.report`: ``sesac report``, tables (Markdown, CSV) and figures of a grid.
+- :mod:`sesac.experiments.figures`: the PNG figures (score curves, curriculum, 3D trajectories).
+
+Nothing here imports JAX at import time: the grid's workers import the training library
+only after they have pinned their thread counts.
+"""

@@ -1,0 +1,387 @@
+"""``sesac compare``: one training run per (method, seed) of a mission, on a local pool or on Ray.
+
+Runs go to ``OUT/<mission>/<method>/seed<k>/`` (see :mod:`sesac.experiments.layout`). A run
+whose ``summary.json`` exists is finished and skipped; any other run is started in its folder,
+where the training library resumes from a checkpoint if it finds one. So rerunning the same
+command after an interruption finishes the grid.
+
+Local mode is a process pool (``spawn``: no JAX state is forked), one process per core, each
+limited to one thread; one process per run keeps JSBSim and JAX single-threaded, which on a
+small CPU beats fewer processes with more threads. Ray mode sends each run to a Ray task
+that asks for one CPU; on a cluster, OUT must be a folder every node sees (a shared file system).
+"""
+
+from __future__ import annotations
+
+import contextlib
+import os
+import sys
+import time
+import traceback
+from collections.abc import Callable, Iterator
+from concurrent.futures import ProcessPoolExecutor, as_completed
+from concurrent.futures.process import BrokenProcessPool
+from dataclasses import dataclass
+from pathlib import Path
+
+from sesac.experiments.layout import (
+    METHODS,
+    MISSIONS,
+    GridError,
+    MissionGrid,
+    check_run_identity,
+    is_finished,
+    read_grid_file,
+    run_dir,
+    write_grid_file,
+)
+
+#: Environment of a worker: one thread for XLA, OpenMP and BLAS. Set before JAX is imported.
+THREAD_ENV: dict[str, str] = {
+    "XLA_FLAGS": "--xla_cpu_multi_thread_eigen=false intra_op_parallelism_threads=1",
+    "OMP_NUM_THREADS": "1",
+    "OPENBLAS_NUM_THREADS": "1",
+    "MKL_NUM_THREADS": "1",
+}
+
+
+@dataclass(frozen=True)
+class CompareArgs:
+    """Run the paper's comparison: every method x every seed on one mission."""
+
+    mission: str = "pam"
+    """Mission: pam (precision approach, Table 5) or mtcm (moving-target chase, Table 6)."""
+    methods: str = ",".join(METHODS)
+    """Comma-separated methods, from: ppo, sac, sac-p, sac-pc, sesac."""
+    seeds: str = "0,1,2"
+    """Comma-separated integer seeds; one run per method and seed."""
+    episodes: int = 3000
+    """Episodes per run (the paper: 3000). Fixed for a mission once a grid folder has runs."""
+    out: Path = Path("runs/compare")
+    """Grid folder; runs go to OUT/<mission>/<method>/seed<k>/."""
+    workers: int | None = None
+    """Runs at once (default: os.cpu_count()); each worker is pinned to one thread."""
+    ray_address: str | None = None
+    """None: local process pool; "local": start a local Ray; otherwise a Ray address ("auto", "ray://host:10001")."""
+
+
+@dataclass(frozen=True)
+class RunSpec:
+    """One run of the grid: what to train and where."""
+
+    mission: str
+    method: str
+    seed: int
+    episodes: int
+    run_dir: Path
+
+    @property
+    def name(self) -> str:
+        """Short label, ``mission/method/seed<k>``."""
+        return f"{self.mission}/{self.method}/seed{self.seed}"
+
+
+@dataclass(frozen=True)
+class RunResult:
+    """What became of one run: "skipped" (was finished), "done" or "failed" (with the error)."""
+
+    spec: RunSpec
+    status: str
+    error: str = ""
+    wall_s: float = 0.0
+
+
+RunFn = Callable[[RunSpec], object]
+
+
+@dataclass(frozen=True)
+class Grid:
+    """A validated grid request."""
+
+    mission: str
+    methods: tuple[str, ...]
+    seeds: tuple[int, ...]
+    episodes: int
+    out: Path
+
+    @property
+    def runs(self) -> tuple[RunSpec, ...]:
+        """Every run, seed-major: all methods' first seed come first, so a partial grid is balanced."""
+        return tuple(
+            RunSpec(self.mission, m, s, self.episodes, run_dir(self.out, self.mission, m, s))
+            for s in self.seeds
+            for m in self.methods
+        )
+
+
+def known_methods() -> tuple[str, ...]:
+    """The method presets: those of ``sesac.config`` when it names them, else the paper's five."""
+    try:
+        from sesac import config
+    except ImportError:
+        return METHODS
+    for attr in ("METHODS", "PRESETS", "METHOD_PRESETS"):
+        names = getattr(config, attr, None)
+        if names:
+            return tuple(str(n) for n in names)
+    return METHODS
+
+
+def _split_list(text: str, what: str) -> list[str]:
+    items = [t.strip() for t in text.split(",")]
+    items = [t for t in items if t]
+    if not items:
+        raise GridError(f"--{what} is empty; give a comma-separated list")
+    dupes = sorted({t for t in items if items.count(t) > 1})
+    if dupes:
+        raise GridError(f"--{what} lists {', '.join(dupes)} more than once")
+    return items
+
+
+def parse_grid(args: CompareArgs) -> Grid:
+    """Check the request (mission, methods, seeds, episodes, workers) before anything runs."""
+    mission = args.mission.strip().lower()
+    if mission not in MISSIONS:
+        raise GridError(f"unknown mission {args.mission!r}; expected one of {', '.join(MISSIONS)}")
+    valid = known_methods()
+    methods = [m.lower() for m in _split_list(args.methods, "methods")]
+    unknown = [m for m in methods if m not in valid]
+    if unknown:
+        raise GridError(f"unknown method(s) {', '.join(unknown)}; expected some of {', '.join(valid)}")
+    seeds = []
+    for s in _split_list(args.seeds, "seeds"):
+        try:
+            seeds.append(int(s))
+        except ValueError:
+            raise GridError(f"seed {s!r} is not an integer") from None
+        if seeds[-1] < 0:
+            raise GridError(f"seed {s!r} is negative")
+    if args.episodes < 1:
+        raise GridError(f"--episodes must be at least 1, got {args.episodes}")
+    if args.workers is not None and args.workers < 1:
+        raise GridError(f"--workers must be at least 1, got {args.workers}")
+    # Absolute, so that a Ray worker (whose working directory is not ours) writes the same folder.
+    return Grid(mission, tuple(methods), tuple(seeds), args.episodes, Path(args.out).absolute())
+
+
+def prepare_grid(grid: Grid) -> None:
+    """Check ``grid.json`` and the existing run folders against the request, then record it.
+
+    A different episode count for a mission already in the folder is an error (its runs would
+    not be comparable); more methods or seeds extend the recorded grid.
+    """
+    grids = read_grid_file(grid.out)
+    old = grids.get(grid.mission)
+    if old is not None and old.episodes != grid.episodes:
+        raise GridError(
+            f"{grid.out} holds a {grid.mission} grid of {old.episodes} episodes per run; "
+            f"--episodes {grid.episodes} would mix run lengths. Use --episodes {old.episodes} or another --out"
+        )
+    for spec in grid.runs:
+        check_run_identity(spec.run_dir, spec.mission, spec.method, spec.seed, spec.episodes)
+    methods = tuple(old.methods) if old else ()
+    methods += tuple(m for m in grid.methods if m not in methods)
+    seeds = tuple(sorted(set(old.seeds if old else ()) | set(grid.seeds)))
+    grids[grid.mission] = MissionGrid(grid.episodes, methods, seeds)
+    write_grid_file(grid.out, grids)
+
+
+def train_run(spec: RunSpec) -> None:
+    """Train one run with the training library (imported here, after the worker set its threads)."""
+    from sesac.training import TrainConfig, train
+
+    cfg = TrainConfig(
+        mission=spec.mission,
+        method=spec.method,
+        episodes=spec.episodes,
+        seed=spec.seed,
+        out=spec.run_dir,
+        progress=False,
+    )
+    train(cfg)
+
+
+def execute(run_fn: RunFn, spec: RunSpec) -> RunResult:
+    """Run one spec and report the outcome; an exception becomes a "failed" result, not a crash."""
+    start = time.monotonic()
+    try:
+        spec.run_dir.mkdir(parents=True, exist_ok=True)
+        run_fn(spec)
+    except Exception:  # noqa: BLE001  (one bad run must not stop the others)
+        return RunResult(spec, "failed", traceback.format_exc(), time.monotonic() - start)
+    if not is_finished(spec.run_dir):
+        return RunResult(spec, "failed", "the run returned without writing summary.json", time.monotonic() - start)
+    return RunResult(spec, "done", "", time.monotonic() - start)
+
+
+@contextlib.contextmanager
+def _thread_env() -> Iterator[None]:
+    """Set THREAD_ENV in this process while the pool spawns its children (they inherit it)."""
+    saved = {k: os.environ.get(k) for k in THREAD_ENV}
+    os.environ.update(THREAD_ENV)
+    try:
+        yield
+    finally:
+        for k, v in saved.items():
+            if v is None:
+                os.environ.pop(k, None)
+            else:
+                os.environ[k] = v
+
+
+def _init_worker(counter, cpus: tuple[int, ...]) -> None:
+    """Pool initializer: one thread per library, and one core per worker where cores suffice."""
+    os.environ.update(THREAD_ENV)
+    with counter.get_lock():
+        index = counter.value
+        counter.value += 1
+    if cpus and hasattr(os, "sched_setaffinity"):
+        with contextlib.suppress(OSError):
+            os.sched_setaffinity(0, {cpus[index % len(cpus)]})
+
+
+def _available_cpus() -> tuple[int, ...]:
+    if hasattr(os, "sched_getaffinity"):
+        return tuple(sorted(os.sched_getaffinity(0)))
+    return tuple(range(os.cpu_count() or 1))
+
+
+def _run_local(pending: list[RunSpec], run_fn: RunFn, workers: int, log: Callable[[str], None]) -> list[RunResult]:
+    if workers == 1:
+        results = []
+        for spec in pending:
+            log(f"running {spec.name}")
+            results.append(execute(run_fn, spec))
+            log(_describe(results[-1]))
+        return results
+    import multiprocessing as mp
+
+    ctx = mp.get_context("spawn")
+    counter = ctx.Value("i", 0)
+    cpus = _available_cpus()
+    # Pin only when every worker gets its own core; otherwise let the OS balance them.
+    pin = cpus if workers <= len(cpus) else ()
+    results: list[RunResult] = []
+    with (
+        _thread_env(),
+        ProcessPoolExecutor(workers, mp_context=ctx, initializer=_init_worker, initargs=(counter, pin)) as pool,
+    ):
+        futures = {pool.submit(execute, run_fn, spec): spec for spec in pending}
+        log(f"{len(pending)} run(s) on {workers} local worker(s)")
+        try:
+            for fut in as_completed(futures):
+                try:
+                    result = fut.result()
+                except BrokenProcessPool as err:
+                    result = RunResult(futures[fut], "failed", f"the worker process died: {err}")
+                results.append(result)
+                log(_describe(result))
+        except KeyboardInterrupt:
+            # Ctrl-C reaches the workers too (one process group) and training checkpoints; without
+            # cancelling, leaving the `with` would start every queued run before returning.
+            pool.shutdown(wait=True, cancel_futures=True)
+            raise
+    return results
+
+
+def _run_ray(
+    pending: list[RunSpec], run_fn: RunFn, address: str, workers: int, log: Callable[[str], None]
+) -> list[RunResult]:
+    try:
+        import ray
+    except ImportError:
+        raise GridError("--ray-address needs Ray, which is not installed: pip install 'sesac[ray]'") from None
+    started = not ray.is_initialized()
+    if started:
+        if address == "local":
+            ray.init(num_cpus=workers, include_dashboard=False, log_to_driver=False)
+        else:
+            ray.init(address=address, log_to_driver=False)
+    try:
+        task = ray.remote(num_cpus=1)(execute).options(runtime_env={"env_vars": dict(THREAD_ENV)})
+        refs = {task.remote(run_fn, spec): spec for spec in pending}
+        log(f"{len(pending)} run(s) on Ray ({address})")
+        results: list[RunResult] = []
+        remaining = list(refs)
+        try:
+            while remaining:
+                ready, remaining = ray.wait(remaining, num_returns=1)
+                try:
+                    result = ray.get(ready[0])
+                except Exception as err:  # noqa: BLE001  (a dead Ray worker or node: report it, keep the others)
+                    result = RunResult(refs[ready[0]], "failed", f"Ray task failed: {err}")
+                results.append(result)
+                log(_describe(result))
+        except KeyboardInterrupt:
+            for ref in remaining:
+                ray.cancel(ref)
+            raise
+        return results
+    finally:
+        if started:
+            ray.shutdown()
+
+
+def _describe(result: RunResult) -> str:
+    if result.status == "failed":
+        first = result.error.strip().splitlines()[-1] if result.error.strip() else "unknown error"
+        return f"failed  {result.spec.name}: {first}"
+    return f"{result.status:<7} {result.spec.name} ({result.wall_s:.0f} s)"
+
+
+def run_grid(
+    grid: Grid,
+    *,
+    workers: int | None = None,
+    ray_address: str | None = None,
+    run_fn: RunFn = train_run,
+    log: Callable[[str], None] = print,
+) -> list[RunResult]:
+    """Run every unfinished run of ``grid``; finished ones come back as "skipped".
+
+    ``run_fn(spec)`` trains one run into ``spec.run_dir`` and must write ``summary.json`` last;
+    it must be picklable by reference (a module-level function) for the process pool and Ray.
+    """
+    prepare_grid(grid)
+    runs = grid.runs
+    skipped = [RunResult(s, "skipped") for s in runs if is_finished(s.run_dir)]
+    for r in skipped:
+        log(f"skipped {r.spec.name} (finished)")
+    pending = [s for s in runs if not is_finished(s.run_dir)]
+    if not pending:
+        return skipped
+    n_workers = max(1, min(workers or os.cpu_count() or 1, len(pending)))
+    if ray_address is None:
+        done = _run_local(pending, run_fn, n_workers, log)
+    else:
+        done = _run_ray(pending, run_fn, ray_address, workers or os.cpu_count() or 1, log)
+    order = {s: i for i, s in enumerate(runs)}
+    return sorted(skipped + done, key=lambda r: order[r.spec])
+
+
+def compare_cli(args: CompareArgs, *, run_fn: RunFn = train_run) -> int:
+    """Entry point of ``sesac compare``: 0 when every run is finished, 1 if one failed, 2 on bad input.
+
+    ``run_fn`` is the function that trains one run; the product uses :func:`train_run` (tests
+    inject a fast stand-in).
+    """
+    try:
+        grid = parse_grid(args)
+        results = run_grid(grid, workers=args.workers, ray_address=args.ray_address, run_fn=run_fn)
+    except GridError as err:
+        print(f"sesac compare: {err}", file=sys.stderr)
+        return 2
+    except KeyboardInterrupt:
+        print("sesac compare: interrupted; rerun the same command to resume the grid", file=sys.stderr)
+        return 130
+    failed = [r for r in results if r.status == "failed"]
+    for r in failed:
+        print(f"\n--- {r.spec.name} failed ---\n{r.error}", file=sys.stderr)
+    n_done = sum(r.status == "done" for r in results)
+    n_skip = sum(r.status == "skipped" for r in results)
+    print(f"{grid.mission}: {n_done} run(s) done, {n_skip} already finished, {len(failed)} failed; grid in {grid.out}")
+    if failed:
+        print("rerun the same command to retry the failed runs (finished ones are skipped)", file=sys.stderr)
+        return 1
+    print(f"tables and figures: sesac report {grid.out}")
+    return 0

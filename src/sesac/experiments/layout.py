@@ -1,0 +1,171 @@
+"""The layout of a grid folder, shared by ``sesac compare`` (writes it) and ``sesac report`` (reads it).
+
+```
+OUT/
+  grid.json                      what the grid is: per mission, its episodes, methods and seeds
+  <mission>/<method>/seed<k>/    one training run (docs/INTERFACES.md); finished when summary.json exists
+  <mission>/scripted/summary.json  the scripted pilot's reference (optional, written by the lead's pilot)
+```
+
+``grid.json``::
+
+    {"format": "sesac-grid", "version": 1,
+     "missions": {"pam": {"episodes": 3000, "methods": ["sac", ...], "seeds": [0, 1, 2]}}}
+
+Nothing read from these files is evaluated: JSON and ``yaml.safe_load`` only.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import re
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+#: The missions and the five methods (rows of Tables 5 and 6), in the paper's order.
+MISSIONS: tuple[str, ...] = ("pam", "mtcm")
+METHODS: tuple[str, ...] = ("ppo", "sac", "sac-p", "sac-pc", "sesac")
+
+GRID_FILE = "grid.json"
+GRID_FORMAT = "sesac-grid"
+GRID_VERSION = 1
+SUMMARY_FILE = "summary.json"
+EPISODES_FILE = "episodes.csv"
+CONFIG_FILE = "config.yaml"
+SCRIPTED_DIR = "scripted"
+
+_SEED_DIR = re.compile(r"^seed(\d+)$")
+
+
+class GridError(ValueError):
+    """A grid folder or a grid request that cannot be used as asked (message says why)."""
+
+
+def run_dir(out: Path, mission: str, method: str, seed: int) -> Path:
+    """The folder of one run: ``OUT/<mission>/<method>/seed<k>``."""
+    return Path(out) / mission / method / f"seed{seed}"
+
+
+def is_finished(path: Path) -> bool:
+    """A run is finished when training has written its ``summary.json`` (it does so last)."""
+    return (Path(path) / SUMMARY_FILE).is_file()
+
+
+@dataclass(frozen=True)
+class MissionGrid:
+    """One mission's entry of ``grid.json``."""
+
+    episodes: int
+    methods: tuple[str, ...]
+    seeds: tuple[int, ...]
+
+
+def read_grid_file(out: Path) -> dict[str, MissionGrid]:
+    """Read ``OUT/grid.json`` (empty dict when there is none); a foreign file is a GridError."""
+    path = Path(out) / GRID_FILE
+    if not path.is_file():
+        return {}
+    try:
+        data = json.loads(path.read_text())
+    except json.JSONDecodeError as err:
+        raise GridError(f"{path} is not valid JSON ({err}); it was not written by `sesac compare`") from err
+    if not isinstance(data, dict) or data.get("format") != GRID_FORMAT:
+        raise GridError(f'{path} was not written by `sesac compare` (no "format": "{GRID_FORMAT}")')
+    if data.get("version") != GRID_VERSION:
+        raise GridError(f"{path} has version {data.get('version')!r}; this sesac reads version {GRID_VERSION}")
+    grids = {}
+    for mission, entry in data.get("missions", {}).items():
+        if mission not in MISSIONS:
+            raise GridError(f"{path}: unknown mission {mission!r}")
+        grids[mission] = MissionGrid(
+            episodes=int(entry["episodes"]),
+            methods=tuple(str(m) for m in entry["methods"]),
+            seeds=tuple(int(s) for s in entry["seeds"]),
+        )
+    return grids
+
+
+def write_grid_file(out: Path, grids: dict[str, MissionGrid]) -> Path:
+    """Write ``OUT/grid.json`` atomically (a reader never sees half a file)."""
+    out = Path(out)
+    out.mkdir(parents=True, exist_ok=True)
+    data = {
+        "format": GRID_FORMAT,
+        "version": GRID_VERSION,
+        "missions": {
+            m: {"episodes": g.episodes, "methods": list(g.methods), "seeds": list(g.seeds)}
+            for m, g in sorted(grids.items(), key=lambda kv: MISSIONS.index(kv[0]))
+        },
+    }
+    path = out / GRID_FILE
+    tmp = path.with_suffix(".json.tmp")
+    tmp.write_text(json.dumps(data, indent=2) + "\n")
+    os.replace(tmp, path)
+    return path
+
+
+def discover_runs(out: Path) -> dict[str, dict[str, tuple[int, ...]]]:
+    """Runs present on disk: mission -> method -> seeds, from the ``<mission>/<method>/seed<k>`` folders."""
+    found: dict[str, dict[str, tuple[int, ...]]] = {}
+    for mission in MISSIONS:
+        mdir = Path(out) / mission
+        if not mdir.is_dir():
+            continue
+        for method_dir in sorted(p for p in mdir.iterdir() if p.is_dir() and p.name != SCRIPTED_DIR):
+            seeds = sorted(
+                int(m.group(1)) for p in method_dir.iterdir() if p.is_dir() and (m := _SEED_DIR.match(p.name))
+            )
+            if seeds:
+                found.setdefault(mission, {})[method_dir.name] = tuple(seeds)
+    return found
+
+
+def read_run_config(path: Path) -> dict[str, Any] | None:
+    """The run's ``config.yaml`` as a dict (``yaml.safe_load``), or None if it has none."""
+    import yaml
+
+    cfg_path = Path(path) / CONFIG_FILE
+    if not cfg_path.is_file():
+        return None
+    data = yaml.safe_load(cfg_path.read_text())
+    return data if isinstance(data, dict) else None
+
+
+def config_value(cfg: dict[str, Any], key: str) -> Any:
+    """The value of ``key`` in a resolved config: top level first, then nested sections, breadth first.
+
+    None values are skipped; None comes back when no section has a value.
+
+    The training library owns the config's shape; this reads the few identity fields
+    (mission, method, seed, episodes) without depending on where they sit.
+    """
+    queue: list[dict[str, Any]] = [cfg]
+    while queue:
+        d = queue.pop(0)
+        # None is an unset override (e.g. TrainConfig.success_score): look further for the value.
+        if key in d and d[key] is not None and not isinstance(d[key], dict):
+            return d[key]
+        queue.extend(v for v in d.values() if isinstance(v, dict))
+    return None
+
+
+def check_run_identity(path: Path, mission: str, method: str, seed: int, episodes: int | None) -> None:
+    """Raise GridError when a run folder's ``config.yaml`` belongs to another configuration."""
+    cfg = read_run_config(path)
+    if cfg is None:
+        return
+    expected: dict[str, Any] = {"mission": mission, "method": method, "seed": seed}
+    if episodes is not None:
+        expected["episodes"] = episodes
+    for key, want in expected.items():
+        have = config_value(cfg, key)
+        if have is None:
+            continue
+        same = str(have).lower() == str(want).lower() if isinstance(want, str) else have == want
+        if not same:
+            raise GridError(
+                f"{path} holds a run of another configuration: its config.yaml has {key}={have!r} "
+                f"where this grid expects {key}={want!r}; move it away or use another folder"
+            )

@@ -1,0 +1,175 @@
+"""The grid runner: validation, skip finished runs, resume unfinished ones, local pool, Ray."""
+
+from __future__ import annotations
+
+import importlib.util
+import json
+
+import pandas as pd
+import pytest
+import tyro
+import yaml
+
+from sesac.experiments.grid import CompareArgs, GridError, compare_cli, parse_grid, run_grid
+from sesac.experiments.layout import read_grid_file, run_dir
+from tests.experiments import exp_fakes
+from tests.experiments.exp_fakes import failing_run, fake_run, forbidden_run
+
+
+def _args(tmp_path, **kw) -> CompareArgs:
+    base = {"mission": "pam", "methods": "sac,sesac", "seeds": "0,1", "episodes": 12, "out": tmp_path / "grid"}
+    return CompareArgs(**{**base, **kw})
+
+
+def _quiet(_msg: str) -> None:
+    pass
+
+
+@pytest.mark.parametrize(
+    ("kw", "match"),
+    [
+        ({"mission": "moon"}, "unknown mission"),
+        ({"methods": "sac,ddpg"}, "unknown method"),
+        ({"methods": " , "}, "empty"),
+        ({"seeds": ""}, "empty"),
+        ({"seeds": "0,x"}, "not an integer"),
+        ({"seeds": "0,0"}, "more than once"),
+        ({"seeds": "-1"}, "negative"),
+        ({"episodes": 0}, "at least 1"),
+        ({"workers": 0}, "at least 1"),
+    ],
+)
+def test_bad_requests_fail_before_anything_runs(tmp_path, capsys, kw, match):
+    args = _args(tmp_path, **kw)
+    with pytest.raises(GridError, match=match):
+        parse_grid(args)
+    assert compare_cli(args, run_fn=forbidden_run) == 2
+    assert match in capsys.readouterr().err
+    assert not (tmp_path / "grid").exists()
+
+
+def test_parse_grid_normalises_and_orders(tmp_path):
+    grid = parse_grid(_args(tmp_path, mission="PAM", methods="SeSAC, sac-pc ,ppo", seeds="2,0"))
+    assert (grid.mission, grid.methods, grid.seeds) == ("pam", ("sesac", "sac-pc", "ppo"), (2, 0))
+    # Seed-major: every method's first seed before any second seed.
+    assert [(r.method, r.seed) for r in grid.runs][:3] == [("sesac", 2), ("sac-pc", 2), ("ppo", 2)]
+    assert grid.runs[0].run_dir == tmp_path / "grid" / "pam" / "sesac" / "seed2"
+
+
+def test_compare_args_parse_with_tyro(tmp_path):
+    args = tyro.cli(
+        CompareArgs,
+        args=["--mission", "mtcm", "--methods", "sac,sesac", "--seeds", "3", "--episodes", "5", "--out", str(tmp_path)],
+    )
+    assert (args.mission, args.methods, args.seeds, args.episodes, args.out) == ("mtcm", "sac,sesac", "3", 5, tmp_path)
+    assert args.workers is None and args.ray_address is None
+
+
+def test_skips_finished_and_resumes_unfinished(tmp_path):
+    grid = parse_grid(_args(tmp_path))
+    # A finished run: must not be touched.
+    fake_run(grid.runs[0])
+    finished_csv = (grid.runs[0].run_dir / "episodes.csv").read_text()
+    # An interrupted run: 5 of 12 episodes, no summary.json.
+    partial = grid.runs[1].run_dir
+    partial.mkdir(parents=True)
+    exp_fakes.episode_log(exp_fakes.synthetic_scores("sesac", 0, 5)).to_csv(partial / "episodes.csv", index=False)
+
+    results = run_grid(grid, workers=1, run_fn=fake_run, log=_quiet)
+
+    status = {(r.spec.method, r.spec.seed): r.status for r in results}
+    assert status == {("sac", 0): "skipped", ("sesac", 0): "done", ("sac", 1): "done", ("sesac", 1): "done"}
+    assert (grid.runs[0].run_dir / "calls.txt").read_text() == "call\n"  # only the setup call
+    assert (grid.runs[0].run_dir / "episodes.csv").read_text() == finished_csv
+    # The interrupted run went on in its own folder, from episode 5.
+    log = pd.read_csv(partial / "episodes.csv")
+    assert log["episode"].tolist() == list(range(12))
+    assert (partial / "summary.json").is_file()
+    # A second pass skips everything.
+    again = run_grid(grid, workers=1, run_fn=forbidden_run, log=_quiet)
+    assert {r.status for r in again} == {"skipped"}
+
+
+def test_grid_json_records_the_grid_and_refuses_other_episode_counts(tmp_path):
+    assert compare_cli(_args(tmp_path, seeds="0", workers=1), run_fn=fake_run) == 0
+    grids = read_grid_file(tmp_path / "grid")
+    assert grids["pam"].episodes == 12 and grids["pam"].methods == ("sac", "sesac") and grids["pam"].seeds == (0,)
+    # More seeds extend it; another mission gets its own entry.
+    assert compare_cli(_args(tmp_path, seeds="1", methods="sac", workers=1), run_fn=fake_run) == 0
+    assert compare_cli(_args(tmp_path, mission="mtcm", episodes=7, seeds="0", workers=1), run_fn=fake_run) == 0
+    grids = read_grid_file(tmp_path / "grid")
+    assert grids["pam"].seeds == (0, 1) and grids["mtcm"].episodes == 7
+    # A different episode count for pam is refused before anything runs.
+    with pytest.raises(GridError, match="12 episodes"):
+        run_grid(parse_grid(_args(tmp_path, episodes=30)), run_fn=forbidden_run, log=_quiet)
+
+
+def test_foreign_grid_json_and_run_folders_are_refused(tmp_path):
+    out = tmp_path / "grid"
+    out.mkdir()
+    (out / "grid.json").write_text(json.dumps({"something": "else"}))
+    with pytest.raises(GridError, match="not written by"):
+        run_grid(parse_grid(_args(tmp_path)), run_fn=forbidden_run, log=_quiet)
+    (out / "grid.json").unlink()
+    d = run_dir(out, "pam", "sac", 0)
+    d.mkdir(parents=True)
+    (d / "config.yaml").write_text(yaml.safe_dump({"train": {"mission": "pam", "method": "ppo", "seed": 0}}))
+    with pytest.raises(GridError, match="method='ppo'"):
+        run_grid(parse_grid(_args(tmp_path)), run_fn=forbidden_run, log=_quiet)
+
+
+def test_a_failing_run_does_not_stop_the_others(tmp_path, capsys):
+    assert compare_cli(_args(tmp_path, seeds="0", workers=1), run_fn=failing_run) == 1
+    err = capsys.readouterr().err
+    assert "pam/sac/seed0 failed" in err and "simulated training failure" in err
+    assert (tmp_path / "grid" / "pam" / "sesac" / "seed0" / "summary.json").is_file()
+
+
+def test_local_process_pool_runs_two_at_once(tmp_path):
+    grid = parse_grid(_args(tmp_path, seeds="0"))
+    results = run_grid(grid, workers=2, run_fn=fake_run, log=_quiet)
+    assert [r.status for r in results] == ["done", "done"]
+    for spec in grid.runs:
+        assert (spec.run_dir / "summary.json").is_file()
+        assert len(pd.read_csv(spec.run_dir / "episodes.csv")) == 12
+
+
+@pytest.mark.skipif(importlib.util.find_spec("ray") is None, reason="ray is not installed (pip install 'sesac[ray]')")
+# Starting Ray forks this process; when other tests have imported JAX here, JAX's fork hook warns
+# (the `sesac compare` driver never imports JAX, so the product does not meet this).
+@pytest.mark.filterwarnings(r"ignore:os\.fork\(\) was called:RuntimeWarning")
+def test_local_ray_runs_a_two_run_grid(tmp_path):
+    import ray
+    import ray.cloudpickle
+
+    # The fake lives in the tests folder, which Ray's workers cannot import: send it by value.
+    ray.cloudpickle.register_pickle_by_value(exp_fakes)
+    try:
+        grid = parse_grid(_args(tmp_path, seeds="0"))
+        # The grid starts a local Ray with num_cpus=workers=2 and shuts it down at the end.
+        results = run_grid(grid, workers=2, ray_address="local", run_fn=fake_run, log=_quiet)
+        assert not ray.is_initialized()
+        assert [r.status for r in results] == ["done", "done"]
+        for spec in grid.runs:
+            assert (spec.run_dir / "summary.json").is_file()
+            assert len(pd.read_csv(spec.run_dir / "episodes.csv")) == 12
+    finally:
+        if ray.is_initialized():
+            ray.shutdown()
+        ray.cloudpickle.unregister_pickle_by_value(exp_fakes)
+
+
+def test_ray_mode_without_ray_is_a_clear_error(tmp_path, monkeypatch):
+    import builtins
+
+    real_import = builtins.__import__
+
+    def no_ray(name, *a, **kw):
+        if name == "ray":
+            raise ImportError("No module named 'ray'")
+        return real_import(name, *a, **kw)
+
+    monkeypatch.setattr(builtins, "__import__", no_ray)
+    grid = parse_grid(_args(tmp_path, seeds="0"))
+    with pytest.raises(GridError, match="needs Ray"):
+        run_grid(grid, ray_address="local", run_fn=forbidden_run, log=_quiet)

@@ -1,0 +1,65 @@
+"""The grid folder's layout: grid.json, run discovery and the identity of a run's config."""
+
+from __future__ import annotations
+
+import json
+
+import pytest
+import yaml
+
+from sesac.experiments.layout import (
+    GridError,
+    MissionGrid,
+    check_run_identity,
+    config_value,
+    discover_runs,
+    read_grid_file,
+    run_dir,
+    write_grid_file,
+)
+
+
+def test_grid_file_round_trip_and_version(tmp_path):
+    assert read_grid_file(tmp_path) == {}
+    grids = {"mtcm": MissionGrid(7, ("sesac",), (0,)), "pam": MissionGrid(12, ("sac", "ppo"), (0, 1))}
+    write_grid_file(tmp_path, grids)
+    assert read_grid_file(tmp_path) == grids
+    data = json.loads((tmp_path / "grid.json").read_text())
+    assert list(data["missions"]) == ["pam", "mtcm"]
+    data["version"] = 99
+    (tmp_path / "grid.json").write_text(json.dumps(data))
+    with pytest.raises(GridError, match="version 99"):
+        read_grid_file(tmp_path)
+    (tmp_path / "grid.json").write_text("{not json")
+    with pytest.raises(GridError, match="not valid JSON"):
+        read_grid_file(tmp_path)
+
+
+def test_discover_runs_ignores_other_folders(tmp_path):
+    for method, seed in (("sac", 0), ("sac", 2), ("sesac", 1)):
+        run_dir(tmp_path, "pam", method, seed).mkdir(parents=True)
+    (tmp_path / "pam" / "sac" / "notes").mkdir()
+    (tmp_path / "pam" / "scripted").mkdir()
+    (tmp_path / "other").mkdir()
+    assert discover_runs(tmp_path) == {"pam": {"sac": (0, 2), "sesac": (1,)}}
+
+
+def test_config_value_searches_sections_and_skips_unset_overrides():
+    cfg = {"mission": "pam", "success_score": None, "agent": {"success_score": 490.0, "sac": {"tau": 1e-4}}}
+    assert config_value(cfg, "mission") == "pam"
+    assert config_value(cfg, "success_score") == 490.0
+    assert config_value(cfg, "tau") == 1e-4
+    assert config_value(cfg, "nothing") is None
+
+
+def test_check_run_identity(tmp_path):
+    check_run_identity(tmp_path, "pam", "sac", 0, 10)  # no config.yaml: nothing to check
+    (tmp_path / "config.yaml").write_text(
+        yaml.safe_dump({"mission": "pam", "method": "sac", "seed": 0, "episodes": 10})
+    )
+    check_run_identity(tmp_path, "pam", "sac", 0, 10)
+    check_run_identity(tmp_path, "pam", "sac", 0, None)
+    with pytest.raises(GridError, match="seed=0"):
+        check_run_identity(tmp_path, "pam", "sac", 1, 10)
+    with pytest.raises(GridError, match="episodes=10"):
+        check_run_identity(tmp_path, "pam", "sac", 0, 3000)
