@@ -231,3 +231,35 @@ def test_checkpoint_of_another_layout_is_a_clear_error(tmp_path):
     with pytest.raises(CheckpointError, match="does not fit this run"):
         train(cfg, env=toy())
     assert len(rows(cfg.out)) == 5  # episodes.csv untouched
+
+
+@pytest.mark.parametrize("reset", [False, True])
+def test_positive_buffer_reset_on_level_up_is_opt_in(tmp_path, monkeypatch, reset):
+    seen = []
+    original = training.StepwiseCurriculum.on_episode_end
+
+    def spy(self, score):
+        changed = original(self, score)
+        seen.append(changed)
+        return changed
+
+    monkeypatch.setattr(training.StepwiseCurriculum, "on_episode_end", spy)
+    cleared = []
+    monkeypatch.setattr(training, "_run_episode", _spy_run_episode(training._run_episode, cleared))
+    # R_s below any score: every episode is a success, so the level goes up every 5 episodes.
+    cfg = cfg_for(tmp_path, episodes=12, success_score=-1e9, positive_reset_on_level_up=reset)
+    train(cfg, env=toy())
+    assert seen.count(True) == 2
+    # With the reset, the positive buffer is empty right after each level-up; without it, never.
+    assert any(cleared) == reset
+
+
+def _spy_run_episode(run_episode, cleared):
+    def wrapped(env, learner, curriculum, *args):
+        level = curriculum.level
+        row = run_episode(env, learner, curriculum, *args)
+        if curriculum.level != level:
+            cleared.append(len(learner.positive) == 0)
+        return row
+
+    return wrapped

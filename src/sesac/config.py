@@ -64,6 +64,9 @@ class SACConfig:
     """alpha_cool: the fixed temperature after the cool-down (Table 4)."""
     cool_down_mode: CoolDownMode = "cumulative"
     """Count every success (Algorithm 1) or only an unbroken run of them (the paper's text)."""
+    positive_reset_on_level_up: bool = False
+    """Empty the positive buffer when the curriculum moves up a level (not in the paper: its
+    episodes were judged by the easier criterion and carry success rewards the new one denies)."""
 
 
 @dataclass(frozen=True)
@@ -240,6 +243,8 @@ class TrainConfig:
     """Override: alpha_cool."""
     cool_down_mode: CoolDownMode | None = None
     """Override: count successes cumulatively or consecutively for the cool-down."""
+    positive_reset_on_level_up: bool | None = None
+    """Override: empty the positive buffer at each curriculum level-up (a variant, not the paper)."""
     encoder_channels: int | None = None
     """Override: Eq. (4) kernels."""
     ppo_n_steps: int | None = None
@@ -260,6 +265,7 @@ class TrainConfig:
                 "cool_down_threshold",
                 "alpha_cool",
                 "cool_down_mode",
+                "positive_reset_on_level_up",
             )
             if getattr(self, k) is not None
         }

@@ -392,7 +392,8 @@ def _run_episode(env, learner, curriculum: StepwiseCurriculum, cfg: TrainConfig,
         if terminated or truncated:
             break
     metrics = learner.end_episode(score, steps)
-    curriculum.on_episode_end(score)
+    if curriculum.on_episode_end(score):
+        learner.on_level_up()
     is_success = bool(info.get("is_success", False))
     failure = info.get("failure", "") or ("timeout" if truncated and not is_success else "")
     row = {

@@ -109,3 +109,15 @@ def test_state_dict_round_trip():
     _fill(buf, [3], start_id=7)
     _fill(copy, [3], start_id=7)
     np.testing.assert_array_equal(buf.valid, copy.valid)
+
+
+def test_clear_forgets_everything_and_the_buffer_fills_again():
+    buf = ReplayBuffer(20)
+    _fill(buf, [5, 7])
+    buf.clear()
+    assert (len(buf), buf.n_episodes) == (0, 0)
+    with pytest.raises(ValueError, match="empty"):
+        buf.sample(1, np.random.default_rng(0))
+    _fill(buf, [3], start_id=9)
+    assert (len(buf), buf.n_episodes) == (3, 1)
+    assert set(buf.gather(np.flatnonzero(buf.valid)).actions[:, 0].tolist()) == {9.0}

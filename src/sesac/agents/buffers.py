@@ -61,6 +61,16 @@ class ReplayBuffer:
         self._open = False  # the newest episode is still being written
         self._valid_idx: np.ndarray | None = None  # cache of np.flatnonzero(valid)
 
+    def clear(self) -> None:
+        """Forget every stored transition (the arrays are kept and overwritten later)."""
+        self.valid[:] = False
+        self._head = 0
+        self._n_slots = 0
+        self._n_transitions = 0
+        self._episodes.clear()
+        self._open = False
+        self._valid_idx = None
+
     # ---- sizes -------------------------------------------------------------------------------
     def __len__(self) -> int:
         """Number of stored transitions."""

@@ -187,6 +187,9 @@ class PPOLearner:
         r["bootstrap"].append(float(_value(self.nets, self.state.params, next_obs)) if truncated and not terminated else 0.0)
         self.env_steps += 1
 
+    def on_level_up(self) -> None:
+        """PPO keeps no buffer across rollouts: nothing to do when the criterion tightens."""
+
     def end_episode(self, score: float, n_steps: int) -> dict[str, float]:
         """Update once the rollout holds ``n_steps`` transitions; mean metrics of the update."""
         self.cool_down.on_episode_end(score)

@@ -360,6 +360,11 @@ class SACLearner:
             self.train(n_steps)
         return self._drain_metrics()
 
+    def on_level_up(self) -> None:
+        """The curriculum has tightened the criterion: optionally forget the easier successes."""
+        if self.positive is not None and self.cfg.sac.positive_reset_on_level_up:
+            self.positive.clear()
+
     # ---- learning ----------------------------------------------------------------------------
     def train(self, n: int) -> None:
         """Take ``n`` gradient steps, if enough data has been collected."""
