@@ -2,13 +2,15 @@
 
 Both sides take gradient steps of SAC with batch 128 and hidden layers [128, 64, 32, 32] (SELU),
 including the sampling of a batch from their own replay buffer, on one CPU thread each (XLA's
-intra-op threads off; ``torch.set_num_threads(1)``). SB3 sees the (15, 18) window flattened to 270
-inputs (its ``FlattenExtractor``), ours goes through the Eq. (4) encoder first, as in training.
+intra-op threads off; ``torch.set_num_threads(1)``). The networks are
+the same on both sides of each pair (see below).
 The two are timed in alternating rounds and the report gives both rates and their ratio.
 
 SB3 and PyTorch are optional (``pip install torch==2.13.0 stable-baselines3``); without them the
 SB3 side is skipped. Also measured: environment steps per second of a whole short training run
 (acting, storing, updating) on a real mission, when the environments are importable.
+The SB3 side is measured twice: with its default ``FlattenExtractor`` and with the same Eq. (4)
+encoder as a features extractor, so each ratio compares the same network.
 
 Run ``python -m sesac.bench_learner --seconds 5`` or ``sesac bench learner``.
 """
@@ -79,13 +81,26 @@ class _Ours:
 
 
 class _SB3:
-    def __init__(self, n_transitions: int, seed: int) -> None:
+    def __init__(self, n_transitions: int, seed: int, encoder: bool = False) -> None:
         import gymnasium as gym
         import torch
         from stable_baselines3 import SAC
         from stable_baselines3.common.logger import configure
+        from stable_baselines3.common.torch_layers import BaseFeaturesExtractor
 
         torch.set_num_threads(1)
+
+        class _Eq4Extractor(BaseFeaturesExtractor):
+            """The paper's Eq. (4) in PyTorch: one weight per time step, s^s = sum_i w_i s_{t-i}."""
+
+            def __init__(self, observation_space) -> None:
+                super().__init__(observation_space, features_dim=OBS_SHAPE[1])
+                self.w = torch.nn.Parameter(torch.full((OBS_SHAPE[0],), 1.0 / OBS_SHAPE[0]))
+
+            def forward(self, obs):
+                return torch.einsum("btf,t->bf", obs, self.w)
+
+        extractor = dict(features_extractor_class=_Eq4Extractor) if encoder else {}
 
         class _Env(gym.Env):
             observation_space = gym.spaces.Box(-np.inf, np.inf, OBS_SHAPE, np.float32)
@@ -106,7 +121,7 @@ class _SB3:
             tau=1e-4,
             gamma=0.99,
             learning_starts=0,
-            policy_kwargs=dict(net_arch=list(HIDDEN), activation_fn=torch.nn.SELU),
+            policy_kwargs=dict(net_arch=list(HIDDEN), activation_fn=torch.nn.SELU, **extractor),
             device="cpu",
             seed=seed,
         )
@@ -160,14 +175,15 @@ def bench_training_run(mission: str = "pam", episodes: int = 3, method: str = "s
 def bench_learner(seconds: float = 5.0, *, n_transitions: int = 20_000, seed: int = 0, training_run: bool = True) -> dict[str, Any]:
     """SAC gradient steps per second of ours and of SB3 (if installed), and their ratio.
 
-    ``seconds`` is spent on each side, in two alternating rounds. "ours" and "sb3" use the same
-    network on the flattened window; "ours_eq4" is the product's network (Eq. 4 encoder). With ``training_run`` also
+    ``seconds`` is spent on each side, in two alternating rounds. Two like-for-like pairs: the
+    flattened window ("flat") and the product's network with the Eq. (4) encoder ("eq4"). With ``training_run`` also
     :func:`bench_training_run` on PAM, when the environments can be made.
     """
     pinned = _pin_xla()
     sides: dict[str, Any] = {"ours_flat": _Ours(n_transitions, seed, 0), "ours_eq4": _Ours(n_transitions, seed, 1)}
     try:
         sides["sb3_flat"] = _SB3(n_transitions, seed)
+        sides["sb3_eq4"] = _SB3(n_transitions, seed, encoder=True)
         sb3_error = None
     except ImportError as e:
         sb3_error = f"{type(e).__name__}: {e}"
@@ -184,7 +200,8 @@ def bench_learner(seconds: float = 5.0, *, n_transitions: int = 20_000, seed: in
         "xla_one_thread": pinned,
         "ours_updates_per_s": rate["ours_flat"],
         "ours_eq4_updates_per_s": rate["ours_eq4"],
-        "note": "ours/sb3: flattened 270-input network on both sides; ours_eq4: the product's Eq. (4) network",
+        "note": "flat: the window flattened to 270 inputs on both sides; eq4: the product's network, "
+        "the Eq. (4) encoder (an SB3 features extractor on the SB3 side) before the same MLP",
     }
     if "sb3_flat" in sides:
         import stable_baselines3
@@ -192,7 +209,8 @@ def bench_learner(seconds: float = 5.0, *, n_transitions: int = 20_000, seed: in
 
         result["sb3_updates_per_s"] = rate["sb3_flat"]
         result["ratio_ours_over_sb3"] = rate["ours_flat"] / rate["sb3_flat"]
-        result["ratio_ours_eq4_over_sb3"] = rate["ours_eq4"] / rate["sb3_flat"]
+        result["sb3_eq4_updates_per_s"] = rate["sb3_eq4"]
+        result["ratio_ours_eq4_over_sb3_eq4"] = rate["ours_eq4"] / rate["sb3_eq4"]
         result["versions"] = {"torch": torch.__version__, "stable_baselines3": stable_baselines3.__version__,
                               "torch_threads": torch.get_num_threads()}
     else:
