@@ -12,32 +12,11 @@ import numpy as np
 import pandas as pd
 import yaml
 
+from sesac.training import CSV_COLUMNS
 from sesac.viz.trajectory import Trajectory
 
-COLUMNS = [
-    "episode",
-    "score",
-    "is_success",
-    "score_success",
-    "steps",
-    "level",
-    "final_goal",
-    "crit_radius_km",
-    "crit_distance_km",
-    "crit_angle_deg",
-    "alpha",
-    "alpha_frozen",
-    "n_successes",
-    "loss_critic",
-    "loss_actor",
-    "loss_alpha",
-    "replay_size",
-    "positive_size",
-    "env_steps",
-    "updates",
-    "wall_time_s",
-    "failure",
-]
+# The real schema, so a fake log can never drift from what training writes.
+COLUMNS = list(CSV_COLUMNS)
 
 
 def episode_log(
