@@ -176,12 +176,12 @@ def test_evaluate_writes_plot_and_acmi(tmp_path):
 
 def test_first_convergent_episode_reads_eq7_as_documented():
     rs = 490.0
-    assert first_convergent_episode(np.full(50, 500.0), rs) is None  # fewer than 51 episodes
+    assert first_convergent_episode(np.full(50, 500.0), success_score=rs) is None  # fewer than 51 episodes
     scores = np.concatenate([np.full(100, -100.0), np.full(100, 500.0)])
-    t = first_convergent_episode(scores, rs)
+    t = first_convergent_episode(scores, success_score=rs)
     # The mean of the 51 scores ending at t must be above R_s - R_s / 102.
     assert scores[t - 50 : t + 1].mean() > rs - rs / 102 and scores[t - 51 : t].mean() <= rs - rs / 102
-    assert first_convergent_episode(np.full(300, -50.0), rs) is None
+    assert first_convergent_episode(np.full(300, -50.0), success_score=rs) is None
 
 
 def test_summary_has_entire_and_final_goal_parts(tmp_path):

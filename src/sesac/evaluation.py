@@ -24,32 +24,21 @@ from typing import Annotated, Any
 import numpy as np
 import tyro
 
-CONVERGENCE_WINDOW = 51
+from sesac.experiments.metrics import first_convergent_episode
 
-
-def first_convergent_episode(scores: np.ndarray, success_score: float = 490.0, window: int = CONVERGENCE_WINDOW) -> int | None:
-    """The first episode index t >= window - 1 whose last ``window`` scores satisfy Eq. (7) as read here."""
-    scores = np.asarray(scores, np.float64)
-    if len(scores) < window:
-        return None
-    c = np.concatenate([[0.0], np.cumsum(scores - success_score)])
-    sums = c[window:] - c[:-window]  # sums[j] covers episodes j .. j + window - 1
-    hits = np.flatnonzero(sums > -success_score / 2.0)
-    return int(hits[0] + window - 1) if len(hits) else None
-
-
-def _stats(scores: np.ndarray, successes: np.ndarray, success_score: float, offset: int = 0) -> dict[str, Any]:
-    if len(scores) == 0:
+def _stats(scores: np.ndarray, successes: np.ndarray, success_score: float, start: int = 0) -> dict[str, Any]:
+    """Figures of ``scores[start:]``; the convergence window may reach back before ``start``."""
+    part = scores[start:]
+    if len(part) == 0:
         return {"episodes": 0, "min_score": None, "max_score": None, "mean_score": None, "successes": 0,
                 "first_convergent_episode": None}
-    fce = first_convergent_episode(scores, success_score)
     return {
-        "episodes": int(len(scores)),
-        "min_score": float(scores.min()),
-        "max_score": float(scores.max()),
-        "mean_score": float(scores.mean()),
+        "episodes": int(len(part)),
+        "min_score": float(part.min()),
+        "max_score": float(part.max()),
+        "mean_score": float(part.mean()),
         "successes": int(successes.sum()),
-        "first_convergent_episode": None if fce is None else fce + offset,
+        "first_convergent_episode": first_convergent_episode(scores, success_score=success_score, start=start),
     }
 
 
@@ -73,9 +62,8 @@ def summarize_episodes(path: str | Path, success_score: float = 490.0) -> dict[s
     if first_final is None:
         out["final_goal"] = _stats(scores[:0], is_success[:0], success_score)
     else:
-        part = slice(first_final, None)
-        ok = is_success[part] & final_goal[part]
-        out["final_goal"] = _stats(scores[part], ok, success_score, offset=first_final)
+        ok = is_success[first_final:] & final_goal[first_final:]
+        out["final_goal"] = _stats(scores, ok, success_score, start=first_final)
     return out
 
 
