@@ -17,13 +17,13 @@ from __future__ import annotations
 from functools import lru_cache, partial
 from typing import Any, NamedTuple
 
-import flax.serialization
 import flax.struct
 import jax
 import jax.numpy as jnp
 import numpy as np
 import optax
 
+from sesac.agents.checkpointing import core_checkpoint, core_restore
 from sesac.agents.networks import Actor, ValueNet, gaussian_log_prob
 from sesac.agents.sac import CoolDownAlpha
 from sesac.config import PPOConfig
@@ -220,32 +220,18 @@ class PPOLearner:
 
     def checkpoint(self) -> tuple[dict[str, np.ndarray], dict[str, Any]]:
         """(arrays, plain values) that restore the learner exactly, the partial rollout included."""
-        arrays = {
-            "learner.msgpack": np.frombuffer(flax.serialization.to_bytes(self.state), np.uint8),
-            "key": np.asarray(self.key),
-        }
+        arrays, meta = core_checkpoint(self)
         for k, v in self.rollout.items():
             arrays[f"rollout/{k}"] = np.asarray(v)
-        meta = {
-            "rng": self.rng.bit_generator.state,
-            "cool_down": self.cool_down.state_dict(),
-            "env_steps": self.env_steps,
-            "n_updates": self.n_updates,
-        }
         return arrays, meta
 
     def restore(self, arrays: dict[str, np.ndarray], meta: dict[str, Any]) -> None:
         """Undo :meth:`checkpoint`."""
-        self.state = flax.serialization.from_bytes(self.state, arrays["learner.msgpack"].tobytes())
-        self.key = jnp.asarray(arrays["key"], jnp.uint32)
+        core_restore(self, arrays, meta)
         self.rollout = {k: list(arrays[f"rollout/{k}"]) for k in _ROLLOUT_KEYS}
         for k in ("log_prob", "value", "reward", "bootstrap"):
             self.rollout[k] = [float(x) for x in self.rollout[k]]
         self.rollout["done"] = [bool(x) for x in self.rollout["done"]]
-        self.rng.bit_generator.state = meta["rng"]
-        self.cool_down.load_state_dict(meta["cool_down"])
-        self.env_steps = int(meta["env_steps"])
-        self.n_updates = int(meta["n_updates"])
 
     def summary(self) -> dict[str, Any]:
         """Per-episode values for ``episodes.csv`` (no alpha, no buffers)."""

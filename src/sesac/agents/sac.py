@@ -26,6 +26,7 @@ import numpy as np
 import optax
 
 from sesac.agents.buffers import EpisodeBuffer, MixedSampler, ReplayBuffer, Transitions
+from sesac.agents.checkpointing import core_checkpoint, core_restore
 from sesac.agents.networks import Actor, TwinCritic, tanh_gaussian_sample
 from sesac.curriculum import EpisodeHook
 
@@ -389,32 +390,18 @@ class SACLearner:
     # ---- checkpoint --------------------------------------------------------------------------
     def checkpoint(self) -> tuple[dict[str, np.ndarray], dict[str, Any]]:
         """(arrays, plain values) that restore the learner exactly."""
-        arrays = {
-            "learner.msgpack": np.frombuffer(flax.serialization.to_bytes(self.state), np.uint8),
-            "key": np.asarray(self.key),  # a raw uint32 key (jax.random.PRNGKey)
-        }
+        arrays, meta = core_checkpoint(self)
         for name, buf in (("replay", self.replay), ("positive", self.positive)):
             if buf is not None:
                 arrays.update({f"{name}/{k}": v for k, v in buf.state_dict().items()})
-        meta = {
-            "rng": self.rng.bit_generator.state,
-            "cool_down": self.cool_down.state_dict(),
-            "env_steps": self.env_steps,
-            "n_updates": self.n_updates,
-        }
         return arrays, meta
 
     def restore(self, arrays: dict[str, np.ndarray], meta: dict[str, Any]) -> None:
         """Undo :meth:`checkpoint`."""
-        self.state = flax.serialization.from_bytes(self.state, arrays["learner.msgpack"].tobytes())
-        self.key = jnp.asarray(arrays["key"], jnp.uint32)
+        core_restore(self, arrays, meta)
         for name, buf in (("replay", self.replay), ("positive", self.positive)):
             if buf is not None:
                 buf.load_state_dict({k.split("/", 1)[1]: v for k, v in arrays.items() if k.startswith(name + "/")})
-        self.rng.bit_generator.state = meta["rng"]
-        self.cool_down.load_state_dict(meta["cool_down"])
-        self.env_steps = int(meta["env_steps"])
-        self.n_updates = int(meta["n_updates"])
 
     def summary(self) -> dict[str, Any]:
         """Per-episode values for ``episodes.csv``."""
