@@ -128,3 +128,12 @@ def failing_run(spec) -> None:
 def forbidden_run(spec) -> None:
     """A run function that must never be called (bad-input tests)."""
     raise AssertionError(f"run function called for {spec}")
+
+
+def interrupted_run(spec) -> None:
+    """Like training stopped by Ctrl-C: logs a few episodes and returns without summary.json."""
+    d = Path(spec.run_dir)
+    d.mkdir(parents=True, exist_ok=True)
+    with open(d / "calls.txt", "a") as f:
+        f.write("call\n")
+    episode_log(synthetic_scores(spec.method, spec.seed, 3)).to_csv(d / "episodes.csv", index=False)

@@ -13,7 +13,7 @@ import yaml
 from sesac.experiments.grid import CompareArgs, GridError, compare_cli, parse_grid, run_grid
 from sesac.experiments.layout import read_grid_file, run_dir
 from tests.experiments import exp_fakes
-from tests.experiments.exp_fakes import failing_run, fake_run, forbidden_run
+from tests.experiments.exp_fakes import failing_run, fake_run, forbidden_run, interrupted_run
 
 
 def _args(tmp_path, **kw) -> CompareArgs:
@@ -123,6 +123,27 @@ def test_a_failing_run_does_not_stop_the_others(tmp_path, capsys):
     err = capsys.readouterr().err
     assert "pam/sac/seed0 failed" in err and "simulated training failure" in err
     assert (tmp_path / "grid" / "pam" / "sesac" / "seed0" / "summary.json").is_file()
+
+
+def _started(grid) -> list[str]:
+    return [s.name for s in grid.runs if (s.run_dir / "calls.txt").is_file()]
+
+
+def test_ctrl_c_in_a_run_stops_the_grid_without_starting_the_next_runs(tmp_path, capsys):
+    # Sequentially: the first run is stopped by Ctrl-C (training returns unfinished); nothing else starts.
+    assert compare_cli(_args(tmp_path, workers=1), run_fn=interrupted_run) == 130
+    assert "interrupted; rerun the same command" in capsys.readouterr().err
+    assert _started(parse_grid(_args(tmp_path))) == ["pam/sac/seed0"]
+
+
+def test_ctrl_c_in_the_pool_keeps_the_queued_runs_from_starting(tmp_path):
+    # Four runs on two workers: the pool hands a worker its next run before the first ends; the
+    # stop event set by the interrupted run must keep it (and the rest) from starting.
+    grid = parse_grid(_args(tmp_path))
+    results = run_grid(grid, workers=2, run_fn=interrupted_run, log=_quiet)
+    assert {r.status for r in results} == {"interrupted"}
+    assert 1 <= len(_started(grid)) <= 2
+    assert sum("not started" in r.error for r in results) == 4 - len(_started(grid))
 
 
 def test_local_process_pool_runs_two_at_once(tmp_path):

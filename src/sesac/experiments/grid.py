@@ -83,7 +83,8 @@ class RunSpec:
 
 @dataclass(frozen=True)
 class RunResult:
-    """What became of one run: "skipped" (was finished), "done" or "failed" (with the error)."""
+    """What became of one run: "skipped" (was finished), "done", "failed" (with the error) or
+    "interrupted" (Ctrl-C: left with its checkpoint, or not started)."""
 
     spec: RunSpec
     status: str
@@ -201,8 +202,15 @@ def train_run(spec: RunSpec) -> None:
     train(cfg)
 
 
+# Set in a pool worker by its initializer: the pool's shared "stop" event. Once Ctrl-C has reached
+# the grid, a worker must not start the runs that the pool had already handed it.
+_STOP = None
+
+
 def execute(run_fn: RunFn, spec: RunSpec) -> RunResult:
     """Run one spec and report the outcome; an exception becomes a "failed" result, not a crash."""
+    if _STOP is not None and _STOP.is_set():
+        return RunResult(spec, "interrupted", "not started: the grid was interrupted")
     start = time.monotonic()
     try:
         spec.run_dir.mkdir(parents=True, exist_ok=True)
@@ -210,7 +218,10 @@ def execute(run_fn: RunFn, spec: RunSpec) -> RunResult:
     except Exception:  # noqa: BLE001  (one bad run must not stop the others)
         return RunResult(spec, "failed", traceback.format_exc(), time.monotonic() - start)
     if not is_finished(spec.run_dir):
-        return RunResult(spec, "failed", "the run returned without writing summary.json", time.monotonic() - start)
+        # Training returns unfinished only when Ctrl-C stopped it (it has written its checkpoint).
+        if _STOP is not None:
+            _STOP.set()
+        return RunResult(spec, "interrupted", "stopped by Ctrl-C; resumes from its checkpoint", time.monotonic() - start)
     return RunResult(spec, "done", "", time.monotonic() - start)
 
 
@@ -229,8 +240,11 @@ def _thread_env() -> Iterator[None]:
                 os.environ[k] = v
 
 
-def _init_worker(counter, cpus: tuple[int, ...]) -> None:
-    """Pool initializer: one thread per library, and one core per worker where cores suffice."""
+def _init_worker(counter, cpus: tuple[int, ...], stop=None) -> None:
+    """Pool initializer: one thread per library, one core per worker where cores suffice, and the
+    shared stop event."""
+    global _STOP
+    _STOP = stop
     os.environ.update(THREAD_ENV)
     with counter.get_lock():
         index = counter.value
@@ -253,18 +267,21 @@ def _run_local(pending: list[RunSpec], run_fn: RunFn, workers: int, log: Callabl
             log(f"running {spec.name}")
             results.append(execute(run_fn, spec))
             log(_describe(results[-1]))
+            if results[-1].status == "interrupted":  # Ctrl-C: stop here, not start the next run
+                break
         return results
     import multiprocessing as mp
 
     ctx = mp.get_context("spawn")
     counter = ctx.Value("i", 0)
+    stop = ctx.Event()
     cpus = _available_cpus()
     # Pin only when every worker gets its own core; otherwise let the OS balance them.
     pin = cpus if workers <= len(cpus) else ()
     results: list[RunResult] = []
     with (
         _thread_env(),
-        ProcessPoolExecutor(workers, mp_context=ctx, initializer=_init_worker, initargs=(counter, pin)) as pool,
+        ProcessPoolExecutor(workers, mp_context=ctx, initializer=_init_worker, initargs=(counter, pin, stop)) as pool,
     ):
         futures = {pool.submit(execute, run_fn, spec): spec for spec in pending}
         log(f"{len(pending)} run(s) on {workers} local worker(s)")
@@ -278,7 +295,10 @@ def _run_local(pending: list[RunSpec], run_fn: RunFn, workers: int, log: Callabl
                 log(_describe(result))
         except KeyboardInterrupt:
             # Ctrl-C reaches the workers too (one process group) and training checkpoints; without
-            # cancelling, leaving the `with` would start every queued run before returning.
+            # cancelling, leaving the `with` would start every queued run before returning. The
+            # pool has already handed a worker one more run than it runs; the stop event keeps
+            # that one from starting.
+            stop.set()
             pool.shutdown(wait=True, cancel_futures=True)
             raise
     return results
@@ -372,6 +392,9 @@ def compare_cli(args: CompareArgs, *, run_fn: RunFn = train_run) -> int:
         print(f"sesac compare: {err}", file=sys.stderr)
         return 2
     except KeyboardInterrupt:
+        print("sesac compare: interrupted; rerun the same command to resume the grid", file=sys.stderr)
+        return 130
+    if any(r.status == "interrupted" for r in results):
         print("sesac compare: interrupted; rerun the same command to resume the grid", file=sys.stderr)
         return 130
     failed = [r for r in results if r.status == "failed"]
