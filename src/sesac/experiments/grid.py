@@ -388,13 +388,13 @@ def compare_cli(args: CompareArgs, *, run_fn: RunFn = train_run) -> int:
     try:
         grid = parse_grid(args)
         results = run_grid(grid, workers=args.workers, ray_address=args.ray_address, run_fn=run_fn)
+        interrupted = any(r.status == "interrupted" for r in results)
     except GridError as err:
         print(f"sesac compare: {err}", file=sys.stderr)
         return 2
-    except KeyboardInterrupt:
-        print("sesac compare: interrupted; rerun the same command to resume the grid", file=sys.stderr)
-        return 130
-    if any(r.status == "interrupted" for r in results):
+    except KeyboardInterrupt:  # Ctrl-C in the driver itself
+        interrupted = True
+    if interrupted:
         print("sesac compare: interrupted; rerun the same command to resume the grid", file=sys.stderr)
         return 130
     failed = [r for r in results if r.status == "failed"]
