@@ -12,7 +12,7 @@ import yaml
 from sesac.experiments.grid import CompareArgs, parse_grid, run_grid
 from sesac.experiments.layout import run_dir
 from sesac.experiments.metrics import SPLIT_FINAL, load_episodes, split_metrics
-from sesac.experiments.report import ReportArgs, collect_runs, report_cli
+from sesac.experiments.report import ReportArgs, collect_runs, identical_runs, report_cli
 from tests.experiments.exp_fakes import fake_run
 
 PNG = b"\x89PNG\r\n\x1a\n"
@@ -178,3 +178,19 @@ def test_scripted_summary_of_another_mission_is_refused(tmp_path, capsys):
     (grid / "pam" / "scripted" / "summary.json").write_text(json.dumps(summary))
     assert report_cli(ReportArgs(dir=grid, figures=False)) == 2
     assert "not of 'pam'" in capsys.readouterr().err
+
+
+def test_runs_with_the_same_scores_are_reported_as_one_run(tmp_path):
+    grid = _grid(tmp_path, methods="sac,sac-p,sac-pc,sesac", seeds="0,1")
+    sac0 = run_dir(grid, "pam", "sac", 0) / "episodes.csv"
+    for method in ("sac-p", "sac-pc"):
+        shutil.copy(sac0, run_dir(grid, "pam", method, 0) / "episodes.csv")
+    # Seed 1: SAC-PC equals SAC-P but for one score, so it is a run of its own.
+    log = pd.read_csv(run_dir(grid, "pam", "sac-p", 1) / "episodes.csv")
+    log.loc[EPISODES - 1, "score"] += 1e-9
+    log.to_csv(run_dir(grid, "pam", "sac-pc", 1) / "episodes.csv", index=False)
+    assert report_cli(ReportArgs(dir=grid, resamples=100, figures=False)) == 0
+    md = (grid / "report" / "table5_pam.md").read_text()
+    assert "- seed 0: SAC, SAC-P and SAC-PC have the same score in every episode" in md
+    assert "- seed 1:" not in md
+    assert identical_runs(collect_runs(grid)["pam"]) == [(0, ["sac", "sac-p", "sac-pc"])]

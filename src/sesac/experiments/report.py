@@ -472,8 +472,34 @@ def render_markdown(mr: MissionRuns, rows: list[dict], args: ReportArgs) -> str:
     return "\n".join(lines)
 
 
+def identical_runs(mr: MissionRuns) -> list[tuple[int, list[str]]]:
+    """Finished runs of one seed whose episode logs have the same score in every episode.
+
+    The five methods are one learner with parts switched on: the positive buffer acts only once
+    an episode has scored R_s, the cool-down only after 50 of them. A seed that never gets there
+    flies the same run under several names (the seeds are shared), and a reader of the table
+    should know that those rows are one run, not independent evidence. Returns (seed, methods)
+    for every group of two or more, methods in the paper's order.
+    """
+    order = {m: i for i, m in enumerate(mr.methods())}
+    groups = []
+    for seed in sorted({r.seed for r in mr.runs}):
+        runs = sorted(
+            (r for r in mr.runs if r.seed == seed and r.status == "finished" and r.episodes is not None),
+            key=lambda r: order[r.method],
+        )
+        left = list(runs)
+        while left:
+            first, *rest = left
+            same = [r for r in rest if np.array_equal(r.episodes["score"].to_numpy(), first.episodes["score"].to_numpy())]
+            if same:
+                groups.append((seed, [first.method] + [r.method for r in same]))
+            left = [r for r in rest if r not in same]
+    return groups
+
+
 def status_lines(mr: MissionRuns, args: ReportArgs) -> list[str]:
-    """Missing and unfinished runs, and runs whose two success tests disagree."""
+    """Missing and unfinished runs, runs whose two success tests disagree, runs that are one run."""
     lines = []
     missing = [r for r in mr.runs if r.status == "missing"]
     unfinished = [r for r in mr.runs if r.status == "unfinished"]
@@ -499,6 +525,13 @@ def status_lines(mr: MissionRuns, args: ReportArgs) -> list[str]:
                 f"- {r.method} seed {r.seed}: mission success and score ≥ {SUCCESS_SCORE:g} differ in {diff} "
                 f"of {r.logged} episodes (the tables count mission successes)"
             )
+    for seed, methods in identical_runs(mr):
+        names = [METHOD_LABELS.get(m, m) for m in methods]
+        listed = ", ".join(names[:-1]) + " and " + names[-1]
+        lines.append(
+            f"- seed {seed}: {listed} have the same score in every episode, so they are one run under "
+            f"{len(names)} names (the parts that tell them apart never acted)"
+        )
     return lines
 
 
