@@ -491,7 +491,8 @@ def identical_runs(mr: MissionRuns) -> list[tuple[int, list[str]]]:
         left = list(runs)
         while left:
             first, *rest = left
-            same = [r for r in rest if np.array_equal(r.episodes["score"].to_numpy(), first.episodes["score"].to_numpy())]
+            scores = first.episodes["score"].to_numpy()
+            same = [r for r in rest if np.array_equal(r.episodes["score"].to_numpy(), scores)]
             if same:
                 groups.append((seed, [first.method] + [r.method for r in same]))
             left = [r for r in rest if r not in same]
