@@ -6,6 +6,9 @@ Never used by the product. ``fake_run`` is module-level so the spawn pool and Ra
 from __future__ import annotations
 
 import json
+import os
+import signal
+import time
 from pathlib import Path
 
 import numpy as np
@@ -137,3 +140,35 @@ def interrupted_run(spec) -> None:
     with open(d / "calls.txt", "a") as f:
         f.write("call\n")
     episode_log(synthetic_scores(spec.method, spec.seed, 3)).to_csv(d / "episodes.csv", index=False)
+
+
+DRIVER_PID_FILE = "driver.pid"
+
+
+def ctrl_c_run(spec) -> None:
+    """Like training under Ctrl-C: SIGINT sets a flag read every 0.1 s, then a slow checkpoint.
+
+    Seed 0 plays the user: once seed 1 has started, it sends SIGINT to the driver whose pid is in
+    ``<grid>/driver.pid`` (Ctrl-C at a terminal reaches the driver only, never Ray's workers).
+    Without the interrupt a run finishes after 60 s.
+    """
+    d = Path(spec.run_dir)
+    d.mkdir(parents=True, exist_ok=True)
+    flag: list[int] = []
+    signal.signal(signal.SIGINT, lambda signum, _frame: flag.append(signum))
+    (d / "calls.txt").write_text("call\n")
+    grid = d.parents[2]
+    if spec.seed == 0:
+        other = d.parent / "seed1" / "calls.txt"
+        for _ in range(300):
+            if other.is_file():
+                break
+            time.sleep(0.1)
+        os.kill(int((grid / DRIVER_PID_FILE).read_text()), signal.SIGINT)
+    for _ in range(600):
+        if flag:
+            time.sleep(1.0)  # writing a checkpoint takes a moment
+            (d / "checkpoint.txt").write_text(f"{len(flag)} SIGINT\n")
+            return
+        time.sleep(0.1)
+    (d / "summary.json").write_text(json.dumps({"episodes": spec.episodes}))

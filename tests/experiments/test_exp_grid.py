@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import importlib.util
 import json
+import os
 
 import pandas as pd
 import pytest
@@ -174,6 +175,40 @@ def test_local_ray_runs_a_two_run_grid(tmp_path):
         for spec in grid.runs:
             assert (spec.run_dir / "summary.json").is_file()
             assert len(pd.read_csv(spec.run_dir / "episodes.csv")) == 12
+    finally:
+        if ray.is_initialized():
+            ray.shutdown()
+        ray.cloudpickle.unregister_pickle_by_value(exp_fakes)
+
+
+@pytest.mark.skipif(importlib.util.find_spec("ray") is None, reason="ray is not installed (pip install 'sesac[ray]')")
+@pytest.mark.filterwarnings(r"ignore:os\.fork\(\) was called:RuntimeWarning")
+def test_ctrl_c_on_ray_lets_the_running_runs_checkpoint_and_starts_no_other(tmp_path):
+    import ray
+    import ray.cloudpickle
+
+    ray.cloudpickle.register_pickle_by_value(exp_fakes)
+    try:
+        grid = parse_grid(_args(tmp_path, methods="sac", seeds="0,1,2"))
+        grid.out.mkdir(parents=True)
+        (grid.out / exp_fakes.DRIVER_PID_FILE).write_text(str(os.getpid()))
+        lines: list[str] = []
+        # Two Ray CPUs: seeds 0 and 1 run, seed 2 waits; seed 0 sends the Ctrl-C.
+        with pytest.raises(KeyboardInterrupt):
+            run_grid(grid, workers=2, ray_address="local", run_fn=exp_fakes.ctrl_c_run, log=lines.append)
+        assert not ray.is_initialized()
+        seed0, seed1, seed2 = (spec.run_dir for spec in grid.runs)
+        # Each running run got one SIGINT (a second would abort training) and wrote its checkpoint
+        # before Ray was shut down; the queued run never started.
+        for d in (seed0, seed1):
+            assert (d / "checkpoint.txt").read_text() == "1 SIGINT\n"
+            assert not (d / "summary.json").exists()
+        assert not (seed2 / "calls.txt").exists()
+        assert sorted(line.split()[1] for line in lines if line.startswith("interrupted ")) == [
+            "pam/sac/seed0",
+            "pam/sac/seed1",
+            "pam/sac/seed2",
+        ]
     finally:
         if ray.is_initialized():
             ray.shutdown()

@@ -9,6 +9,7 @@ Local mode is a process pool (``spawn``: no JAX state is forked), one process pe
 limited to one thread; one process per run keeps JSBSim and JAX single-threaded, which on a
 small CPU beats fewer processes with more threads. Ray mode sends each run to a Ray task
 that asks for one CPU; on a cluster, OUT must be a folder every node sees (a shared file system).
+Ctrl-C stops the grid in both modes with a checkpoint of every running run (docs/DESIGN.md).
 """
 
 from __future__ import annotations
@@ -333,13 +334,31 @@ def _run_ray(
                 results.append(result)
                 log(_describe(result))
         except KeyboardInterrupt:
+            # Ray workers are not in the terminal's process group: Ctrl-C reaches only this driver.
+            # ray.cancel drops the queued runs and sends SIGINT to the running ones, whose training
+            # then finishes its episode, writes a checkpoint and returns. Wait for that: leaving
+            # now would shut Ray down and kill them before the checkpoint is written.
             for ref in remaining:
                 ray.cancel(ref)
+            log("interrupted: waiting for the running runs to write their checkpoints (Ctrl-C again to abort)")
+            _await_cancelled(ray, remaining, refs, log)
             raise
         return results
     finally:
         if started:
             ray.shutdown()
+
+
+def _await_cancelled(ray, cancelled: list, refs: dict, log: Callable[[str], None]) -> None:
+    """Wait until every cancelled Ray task has ended, logging how each one ended."""
+    for ref in cancelled:
+        try:
+            result = ray.get(ref)
+        except ray.exceptions.TaskCancelledError:
+            result = RunResult(refs[ref], "interrupted", "not started: the grid was interrupted")
+        except Exception as err:  # noqa: BLE001
+            result = RunResult(refs[ref], "failed", f"Ray task failed: {err}")
+        log(_describe(result))
 
 
 def _describe(result: RunResult) -> str:
