@@ -172,3 +172,10 @@ def ctrl_c_run(spec) -> None:
             return
         time.sleep(0.1)
     (d / "summary.json").write_text(json.dumps({"episodes": spec.episodes}))
+
+
+def self_interrupting_run(spec) -> None:
+    """Sends SIGINT to its own process (the driver, with ``--workers 1``), then runs like ``fake_run``."""
+    os.kill(os.getpid(), signal.SIGINT)
+    time.sleep(0.5)
+    fake_run(spec)

@@ -5,6 +5,7 @@ from __future__ import annotations
 import importlib.util
 import json
 import os
+import signal
 
 import pandas as pd
 import pytest
@@ -135,6 +136,17 @@ def test_ctrl_c_in_a_run_stops_the_grid_without_starting_the_next_runs(tmp_path,
     assert compare_cli(_args(tmp_path, workers=1), run_fn=interrupted_run) == 130
     assert "interrupted; rerun the same command" in capsys.readouterr().err
     assert _started(parse_grid(_args(tmp_path))) == ["pam/sac/seed0"]
+
+
+def test_sigint_stops_a_grid_started_with_sigint_ignored(tmp_path):
+    # `sesac compare ... &` from a shell without job control starts with SIGINT ignored; the driver
+    # must still stop on `kill -INT` (a Ray grid's workers never see the signal themselves).
+    previous = signal.signal(signal.SIGINT, signal.SIG_IGN)
+    try:
+        assert compare_cli(_args(tmp_path, workers=1), run_fn=exp_fakes.self_interrupting_run) == 130
+    finally:
+        signal.signal(signal.SIGINT, previous)
+    assert not (run_dir(tmp_path / "grid", "pam", "sac", 0) / "summary.json").exists()
 
 
 def test_ctrl_c_in_the_pool_keeps_the_queued_runs_from_starting(tmp_path):

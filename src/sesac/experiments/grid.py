@@ -16,7 +16,9 @@ from __future__ import annotations
 
 import contextlib
 import os
+import signal
 import sys
+import threading
 import time
 import traceback
 from collections.abc import Callable, Iterator
@@ -404,6 +406,10 @@ def compare_cli(args: CompareArgs, *, run_fn: RunFn = train_run) -> int:
     ``run_fn`` is the function that trains one run; the product uses :func:`train_run` (tests
     inject a fast stand-in).
     """
+    if threading.current_thread() is threading.main_thread():
+        # A shell without job control starts background jobs with SIGINT ignored, and Python
+        # keeps it so; then `kill -INT` could not stop a Ray grid, whose workers hear only us.
+        signal.signal(signal.SIGINT, signal.default_int_handler)
     try:
         grid = parse_grid(args)
         results = run_grid(grid, workers=args.workers, ray_address=args.ray_address, run_fn=run_fn)
