@@ -208,12 +208,13 @@ def train_run(spec: RunSpec) -> None:
 # Set in a pool worker by its initializer: the pool's shared "stop" event. Once Ctrl-C has reached
 # the grid, a worker must not start the runs that the pool had already handed it.
 _STOP = None
+NOT_STARTED = "not started: the grid was interrupted"
 
 
 def execute(run_fn: RunFn, spec: RunSpec) -> RunResult:
     """Run one spec and report the outcome; an exception becomes a "failed" result, not a crash."""
     if _STOP is not None and _STOP.is_set():
-        return RunResult(spec, "interrupted", "not started: the grid was interrupted")
+        return RunResult(spec, "interrupted", NOT_STARTED)
     start = time.monotonic()
     try:
         spec.run_dir.mkdir(parents=True, exist_ok=True)
@@ -329,12 +330,8 @@ def _run_ray(
         try:
             while remaining:
                 ready, remaining = ray.wait(remaining, num_returns=1)
-                try:
-                    result = ray.get(ready[0])
-                except Exception as err:  # noqa: BLE001  (a dead Ray worker or node: report it, keep the others)
-                    result = RunResult(refs[ready[0]], "failed", f"Ray task failed: {err}")
-                results.append(result)
-                log(_describe(result))
+                results.append(_ray_result(ray, ready[0], refs[ready[0]]))
+                log(_describe(results[-1]))
         except KeyboardInterrupt:
             # Ray workers are not in the terminal's process group: Ctrl-C reaches only this driver.
             # ray.cancel drops the queued runs and sends SIGINT to the running ones, whose training
@@ -343,7 +340,8 @@ def _run_ray(
             for ref in remaining:
                 ray.cancel(ref)
             log("interrupted: waiting for the running runs to write their checkpoints (Ctrl-C again to abort)")
-            _await_cancelled(ray, remaining, refs, log)
+            for ref in remaining:  # ray.get waits until the task has ended
+                log(_describe(_ray_result(ray, ref, refs[ref])))
             raise
         return results
     finally:
@@ -351,16 +349,14 @@ def _run_ray(
             ray.shutdown()
 
 
-def _await_cancelled(ray, cancelled: list, refs: dict, log: Callable[[str], None]) -> None:
-    """Wait until every cancelled Ray task has ended, logging how each one ended."""
-    for ref in cancelled:
-        try:
-            result = ray.get(ref)
-        except ray.exceptions.TaskCancelledError:
-            result = RunResult(refs[ref], "interrupted", "not started: the grid was interrupted")
-        except Exception as err:  # noqa: BLE001
-            result = RunResult(refs[ref], "failed", f"Ray task failed: {err}")
-        log(_describe(result))
+def _ray_result(ray, ref, spec: RunSpec) -> RunResult:
+    """The outcome of one Ray task, once it has ended (``ray.get`` waits for it)."""
+    try:
+        return ray.get(ref)
+    except ray.exceptions.TaskCancelledError:  # cancelled by Ctrl-C before it started
+        return RunResult(spec, "interrupted", NOT_STARTED)
+    except Exception as err:  # noqa: BLE001  (a dead Ray worker or node: report it, keep the others)
+        return RunResult(spec, "failed", f"Ray task failed: {err}")
 
 
 def _describe(result: RunResult) -> str:

@@ -484,18 +484,11 @@ def identical_runs(mr: MissionRuns) -> list[tuple[int, list[str]]]:
     order = {m: i for i, m in enumerate(mr.methods())}
     groups = []
     for seed in sorted({r.seed for r in mr.runs}):
-        runs = sorted(
-            (r for r in mr.runs if r.seed == seed and r.status == "finished" and r.episodes is not None),
-            key=lambda r: order[r.method],
-        )
-        left = list(runs)
-        while left:
-            first, *rest = left
-            scores = first.episodes["score"].to_numpy()
-            same = [r for r in rest if np.array_equal(r.episodes["score"].to_numpy(), scores)]
-            if same:
-                groups.append((seed, [first.method] + [r.method for r in same]))
-            left = [r for r in rest if r not in same]
+        finished = [r for r in mr.runs if r.seed == seed and r.status == "finished" and r.episodes is not None]
+        by_scores: dict[bytes, list[str]] = {}  # the scores' bytes: equal only if equal bit for bit
+        for r in sorted(finished, key=lambda r: order[r.method]):
+            by_scores.setdefault(r.episodes["score"].to_numpy(float).tobytes(), []).append(r.method)
+        groups += [(seed, methods) for methods in by_scores.values() if len(methods) > 1]
     return groups
 
 
