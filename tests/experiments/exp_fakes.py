@@ -179,3 +179,13 @@ def self_interrupting_run(spec) -> None:
     os.kill(os.getpid(), signal.SIGINT)
     time.sleep(0.5)
     fake_run(spec)
+
+
+def record_seeds(out: str, seeds: list[int], start) -> None:
+    """Record a one-seed pam grid in ``out`` for each seed, as a separate `sesac compare` would,
+    after waiting on ``start`` (a multiprocessing Event) so that two callers overlap."""
+    from sesac.experiments.grid import CompareArgs, parse_grid, prepare_grid
+
+    start.wait()
+    for seed in seeds:
+        prepare_grid(parse_grid(CompareArgs(mission="pam", methods="sac", seeds=str(seed), episodes=12, out=Path(out))))

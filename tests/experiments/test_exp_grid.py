@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import importlib.util
 import json
+import multiprocessing
 import os
 import signal
 
@@ -104,6 +105,24 @@ def test_grid_json_records_the_grid_and_refuses_other_episode_counts(tmp_path):
     # A different episode count for pam is refused before anything runs.
     with pytest.raises(GridError, match="12 episodes"):
         run_grid(parse_grid(_args(tmp_path, episodes=30)), run_fn=forbidden_run, log=_quiet)
+
+
+def test_two_drivers_on_one_folder_keep_every_entry_of_grid_json(tmp_path):
+    # Two `sesac compare` started at once on one --out once raced on grid.json's temporary file
+    # (the loser died with FileNotFoundError) and could drop each other's seeds.
+    ctx = multiprocessing.get_context("spawn")
+    start = ctx.Event()
+    out = str(tmp_path / "grid")
+    seeds = [list(range(0, 80, 2)), list(range(1, 80, 2))]
+    procs = [ctx.Process(target=exp_fakes.record_seeds, args=(out, s, start)) for s in seeds]
+    for p in procs:
+        p.start()
+    start.set()
+    for p in procs:
+        p.join(timeout=120)
+    assert [p.exitcode for p in procs] == [0, 0]
+    assert read_grid_file(tmp_path / "grid")["pam"].seeds == tuple(range(80))
+    assert sorted(f.name for f in (tmp_path / "grid").iterdir()) == ["grid.json", "grid.json.lock"]
 
 
 def test_foreign_grid_json_and_run_folders_are_refused(tmp_path):

@@ -33,6 +33,7 @@ from sesac.experiments.layout import (
     GridError,
     MissionGrid,
     check_run_identity,
+    grid_lock,
     is_finished,
     read_grid_file,
     run_dir,
@@ -174,20 +175,21 @@ def prepare_grid(grid: Grid) -> None:
     A different episode count for a mission already in the folder is an error (its runs would
     not be comparable); more methods or seeds extend the recorded grid.
     """
-    grids = read_grid_file(grid.out)
-    old = grids.get(grid.mission)
-    if old is not None and old.episodes != grid.episodes:
-        raise GridError(
-            f"{grid.out} holds a {grid.mission} grid of {old.episodes} episodes per run; "
-            f"--episodes {grid.episodes} would mix run lengths. Use --episodes {old.episodes} or another --out"
-        )
-    for spec in grid.runs:
-        check_run_identity(spec.run_dir, spec.mission, spec.method, spec.seed, spec.episodes)
-    methods = tuple(old.methods) if old else ()
-    methods += tuple(m for m in grid.methods if m not in methods)
-    seeds = tuple(sorted(set(old.seeds if old else ()) | set(grid.seeds)))
-    grids[grid.mission] = MissionGrid(grid.episodes, methods, seeds)
-    write_grid_file(grid.out, grids)
+    with grid_lock(grid.out):
+        grids = read_grid_file(grid.out)
+        old = grids.get(grid.mission)
+        if old is not None and old.episodes != grid.episodes:
+            raise GridError(
+                f"{grid.out} holds a {grid.mission} grid of {old.episodes} episodes per run; "
+                f"--episodes {grid.episodes} would mix run lengths. Use --episodes {old.episodes} or another --out"
+            )
+        for spec in grid.runs:
+            check_run_identity(spec.run_dir, spec.mission, spec.method, spec.seed, spec.episodes)
+        methods = tuple(old.methods) if old else ()
+        methods += tuple(m for m in grid.methods if m not in methods)
+        seeds = tuple(sorted(set(old.seeds if old else ()) | set(grid.seeds)))
+        grids[grid.mission] = MissionGrid(grid.episodes, methods, seeds)
+        write_grid_file(grid.out, grids)
 
 
 def train_run(spec: RunSpec) -> None:

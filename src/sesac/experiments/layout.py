@@ -20,15 +20,19 @@ from __future__ import annotations
 import json
 import os
 import re
+import uuid
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
+
+import filelock
 
 #: The missions and the five methods (rows of Tables 5 and 6), in the paper's order.
 MISSIONS: tuple[str, ...] = ("pam", "mtcm")
 METHODS: tuple[str, ...] = ("ppo", "sac", "sac-p", "sac-pc", "sesac")
 
 GRID_FILE = "grid.json"
+GRID_LOCK_FILE = "grid.json.lock"
 GRID_FORMAT = "sesac-grid"
 GRID_VERSION = 1
 SUMMARY_FILE = "summary.json"
@@ -100,10 +104,24 @@ def write_grid_file(out: Path, grids: dict[str, MissionGrid]) -> Path:
         },
     }
     path = out / GRID_FILE
-    tmp = path.with_suffix(".json.tmp")
-    tmp.write_text(json.dumps(data, indent=2) + "\n")
-    os.replace(tmp, path)
+    # A temporary name of its own: two drivers writing at once must not rename each other's file.
+    # (Not mkstemp: its 0600 mode would keep other users of a shared folder from reading grid.json.)
+    tmp = out / f".{GRID_FILE}.{os.getpid()}.{uuid.uuid4().hex}.tmp"
+    try:
+        tmp.write_text(json.dumps(data, indent=2) + "\n")
+        os.replace(tmp, path)
+    except BaseException:
+        tmp.unlink(missing_ok=True)
+        raise
     return path
+
+
+def grid_lock(out: Path) -> filelock.FileLock:
+    """A lock on ``OUT/grid.json`` for a read-modify-write, so that two drivers on one folder
+    (or two Ray drivers on a shared file system) do not drop each other's entries."""
+    out = Path(out)
+    out.mkdir(parents=True, exist_ok=True)
+    return filelock.FileLock(out / GRID_LOCK_FILE)
 
 
 def discover_runs(out: Path) -> dict[str, dict[str, tuple[int, ...]]]:
