@@ -189,3 +189,12 @@ def record_seeds(out: str, seeds: list[int], start) -> None:
     start.wait()
     for seed in seeds:
         prepare_grid(parse_grid(CompareArgs(mission="pam", methods="sac", seeds=str(seed), episodes=12, out=Path(out))))
+
+
+def thread_settings_run(spec) -> None:
+    """Record the process's cores and thread settings in ``threads.json``, then finish like ``fake_run``."""
+    d = Path(spec.run_dir)
+    d.mkdir(parents=True, exist_ok=True)
+    settings = {"cpus": sorted(os.sched_getaffinity(0)), "env": {k: os.environ.get(k) for k in ("XLA_FLAGS", "OMP_NUM_THREADS")}}
+    (d / "threads.json").write_text(json.dumps(settings))
+    fake_run(spec)

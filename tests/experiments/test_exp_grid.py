@@ -13,7 +13,7 @@ import pytest
 import tyro
 import yaml
 
-from sesac.experiments.grid import CompareArgs, GridError, compare_cli, parse_grid, run_grid
+from sesac.experiments.grid import THREAD_ENV, CompareArgs, GridError, compare_cli, parse_grid, run_grid
 from sesac.experiments.layout import read_grid_file, run_dir
 from tests.experiments import exp_fakes
 from tests.experiments.exp_fakes import failing_run, fake_run, forbidden_run, interrupted_run
@@ -176,6 +176,26 @@ def test_ctrl_c_in_the_pool_keeps_the_queued_runs_from_starting(tmp_path):
     assert {r.status for r in results} == {"interrupted"}
     assert 1 <= len(_started(grid)) <= 2
     assert sum("not started" in r.error for r in results) == 4 - len(_started(grid))
+
+
+@pytest.mark.skipif(not hasattr(os, "sched_setaffinity"), reason="needs CPU affinity (Linux)")
+@pytest.mark.parametrize("workers", [1, 2])
+def test_every_local_run_has_one_core_and_one_thread(tmp_path, monkeypatch, workers):
+    # A single worker's runs go in the driver process; they must get the settings a pool worker
+    # gets, or they compute differently in the last bits (a grid's last run once did).
+    monkeypatch.delenv("XLA_FLAGS", raising=False)
+    before = os.sched_getaffinity(0)
+    cpus = sorted(before)
+    if workers > len(cpus):
+        pytest.skip("needs two cores")
+    assert compare_cli(_args(tmp_path, workers=workers), run_fn=exp_fakes.thread_settings_run) == 0
+    for method, seed in (("sac", 0), ("sesac", 0), ("sac", 1), ("sesac", 1)):
+        got = json.loads((run_dir(tmp_path / "grid", "pam", method, seed) / "threads.json").read_text())
+        assert len(got["cpus"]) == 1 and got["cpus"][0] in cpus
+        assert got["env"] == {k: THREAD_ENV[k] for k in ("XLA_FLAGS", "OMP_NUM_THREADS")}
+        if workers == 1:
+            assert got["cpus"] == cpus[:1]
+    assert os.sched_getaffinity(0) == before and "XLA_FLAGS" not in os.environ  # restored
 
 
 def test_local_process_pool_runs_two_at_once(tmp_path):

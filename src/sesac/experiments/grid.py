@@ -266,16 +266,47 @@ def _available_cpus() -> tuple[int, ...]:
     return tuple(range(os.cpu_count() or 1))
 
 
+def _run_here(pending: list[RunSpec], run_fn: RunFn, log: Callable[[str], None]) -> list[RunResult]:
+    """The runs one after another in this process; Ctrl-C stops after the interrupted one."""
+    results = []
+    for spec in pending:
+        log(f"running {spec.name}")
+        results.append(execute(run_fn, spec))
+        log(_describe(results[-1]))
+        if results[-1].status == "interrupted":  # Ctrl-C: stop here, not start the next run
+            break
+    return results
+
+
+@contextlib.contextmanager
+def _as_a_worker(log: Callable[[str], None]) -> Iterator[None]:
+    """Run here as a pool worker runs: THREAD_ENV set and pinned to one core; both restored after.
+
+    A single worker's runs (``--workers 1``, or the last run left of a grid) run in this process.
+    They compute exactly as a worker's only if JAX starts under the same settings: XLA reads its
+    flags and sizes its thread pool once, when it starts, from the affinity mask it finds
+    (docs/DESIGN.md). `sesac compare` imports JAX only inside a run, so that holds for it.
+    """
+    if "jax" in sys.modules:
+        log("note: JAX was imported before the grid started and keeps its thread settings; "
+            "runs in this process may differ in the last bits from a pool worker's")
+    saved = os.sched_getaffinity(0) if hasattr(os, "sched_getaffinity") else None
+    with _thread_env():
+        if saved:
+            with contextlib.suppress(OSError):
+                os.sched_setaffinity(0, {min(saved)})  # the core a pool's first worker gets
+        try:
+            yield
+        finally:
+            if saved:
+                with contextlib.suppress(OSError):
+                    os.sched_setaffinity(0, saved)
+
+
 def _run_local(pending: list[RunSpec], run_fn: RunFn, workers: int, log: Callable[[str], None]) -> list[RunResult]:
     if workers == 1:
-        results = []
-        for spec in pending:
-            log(f"running {spec.name}")
-            results.append(execute(run_fn, spec))
-            log(_describe(results[-1]))
-            if results[-1].status == "interrupted":  # Ctrl-C: stop here, not start the next run
-                break
-        return results
+        with _as_a_worker(log):
+            return _run_here(pending, run_fn, log)
     import multiprocessing as mp
 
     ctx = mp.get_context("spawn")
