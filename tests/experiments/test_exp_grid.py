@@ -7,6 +7,8 @@ import json
 import multiprocessing
 import os
 import signal
+import subprocess
+import sys
 
 import pandas as pd
 import pytest
@@ -196,6 +198,40 @@ def test_every_local_run_has_one_core_and_one_thread(tmp_path, monkeypatch, work
         if workers == 1:
             assert got["cpus"] == cpus[:1]
     assert os.sched_getaffinity(0) == before and "XLA_FLAGS" not in os.environ  # restored
+
+
+_THREADS_AFTER_JAX_STARTS = """
+import json, os, sys
+mask = os.sched_getaffinity(0)
+if sys.argv[1] == "pinned":
+    os.sched_setaffinity(0, {min(mask)})
+if sys.argv[1] == "ray-task":
+    from sesac.experiments.grid import start_jax_as_on_one_core
+    start_jax_as_on_one_core()
+import jax
+jax.devices()
+tids = [int(t) for t in os.listdir("/proc/self/task")]
+print(json.dumps({"threads": len(tids), "full_mask": all(os.sched_getaffinity(t) == mask for t in tids)}))
+"""
+
+
+@pytest.mark.skipif(not os.path.isdir("/proc/self/task"), reason="needs Linux thread affinity")
+def test_a_ray_task_starts_jax_as_a_pinned_process_does(tmp_path):
+    # XLA sizes its thread pool from the affinity mask it finds at start, and a run's last bits
+    # depend on that size. A Ray task pins itself only while JAX starts.
+    if len(os.sched_getaffinity(0)) < 2:
+        pytest.skip("needs two cores")
+    env = {**os.environ, **THREAD_ENV}
+
+    def threads(mode: str) -> dict:
+        out = subprocess.run(
+            [sys.executable, "-c", _THREADS_AFTER_JAX_STARTS, mode], env=env, capture_output=True, text=True, check=True
+        )
+        return json.loads(out.stdout.strip().splitlines()[-1])
+
+    pinned, ray_task, free = threads("pinned"), threads("ray-task"), threads("free")
+    assert free["threads"] > pinned["threads"]  # the pool's size does depend on the mask here
+    assert ray_task == {"threads": pinned["threads"], "full_mask": True}
 
 
 def test_local_process_pool_runs_two_at_once(tmp_path):

@@ -341,6 +341,34 @@ def _run_local(pending: list[RunSpec], run_fn: RunFn, workers: int, log: Callabl
     return results
 
 
+def start_jax_as_on_one_core() -> None:
+    """Start JAX's CPU backend as in a process pinned to one core, then free its threads again.
+
+    XLA:CPU sizes its thread pool once, from the affinity mask it finds when it starts, and a
+    run's last bits depend on that size (docs/DESIGN.md). A Ray worker cannot be pinned for good
+    (Ray does not say which core is its), so it is pinned only while JAX starts; then every thread
+    of the process gets the worker's full mask back. Nothing happens if JAX has already started.
+    """
+    if "jax" in sys.modules or not hasattr(os, "sched_setaffinity"):
+        return
+    saved = os.sched_getaffinity(0)
+    os.sched_setaffinity(0, {min(saved)})
+    try:
+        import jax
+
+        jax.devices()
+    finally:
+        for tid in os.listdir("/proc/self/task"):
+            with contextlib.suppress(OSError):  # a thread may have ended meanwhile
+                os.sched_setaffinity(int(tid), saved)
+
+
+def _execute_in_ray(run_fn: RunFn, spec: RunSpec) -> RunResult:
+    """A Ray task: one run, computed as a pool worker computes it (see start_jax_as_on_one_core)."""
+    start_jax_as_on_one_core()
+    return execute(run_fn, spec)
+
+
 def _run_ray(
     pending: list[RunSpec], run_fn: RunFn, address: str, workers: int, log: Callable[[str], None]
 ) -> list[RunResult]:
@@ -355,7 +383,7 @@ def _run_ray(
         else:
             ray.init(address=address, log_to_driver=False)
     try:
-        task = ray.remote(num_cpus=1)(execute).options(runtime_env={"env_vars": dict(THREAD_ENV)})
+        task = ray.remote(num_cpus=1)(_execute_in_ray).options(runtime_env={"env_vars": dict(THREAD_ENV)})
         refs = {task.remote(run_fn, spec): spec for spec in pending}
         log(f"{len(pending)} run(s) on Ray ({address})")
         results: list[RunResult] = []
