@@ -69,3 +69,11 @@ def test_train_command_parses_with_overrides():
 def test_train_config_validation():
     with pytest.raises(ValueError, match="episodes"):
         TrainConfig(episodes=0)
+
+
+def test_curriculum_window_override():
+    cfg = tyro.cli(TrainConfig, args=["--method", "sesac", "--curriculum-window", "10"])
+    assert (cfg.agent.curriculum.pam_window, cfg.agent.curriculum.mtcm_window) == (10, 10)
+    assert TrainConfig(method="sesac").agent.curriculum.pam_window is None  # the paper: N in a row
+    with pytest.raises(ValueError, match=r"at least the curriculum's N \(10\)"):
+        TrainConfig(mission="mtcm", method="sesac", curriculum_window=9)

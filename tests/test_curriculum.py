@@ -79,3 +79,42 @@ def test_state_round_trip_sets_the_criterion():
     b = StepwiseCurriculum(Schedule.for_mission("pam"), env=env)
     b.load_state_dict(a.state_dict())
     assert (b.level, b.n_consecutive) == (2, 3) and env.criteria[-1] == PamCriterion(1.8)
+
+
+def test_window_rule_levels_up_at_n_successes_among_the_last_w():
+    # N = 5 successes among the last W = 10 episodes at this level (a variant), by hand:
+    # episodes 0-9 succeed at 0, 2, 4, 6 (4 in the window); 10 fails (window 1-10: 3);
+    # 11 succeeds (2-11: 4); 12 succeeds but 2 leaves (3-12: 4); 13 succeeds (4-13: 5).
+    env = _StubEnv()
+    cur = StepwiseCurriculum(Schedule.for_mission("pam", CurriculumConfig(pam_window=10)), 490.0, env=env)
+    first = [500, 0, 500, 0, 500, 0, 500, 0, 0, 0, 0]
+    assert not any(cur.on_episode_end(s) for s in first)
+    assert cur.level == 0 and sum(cur.recent) == 3
+    assert [cur.on_episode_end(500) for _ in range(3)] == [False, False, True]
+    assert cur.level == 1 and env.criteria[-1] == PamCriterion(1.9) and len(cur.recent) == 0
+    with pytest.raises(ValueError, match="at least N"):
+        Schedule.for_mission("pam", CurriculumConfig(pam_window=4))
+
+
+def test_window_of_n_is_n_in_a_row():
+    rng = __import__("random").Random(0)
+    scores = [rng.choice((0.0, 500.0, 500.0, 500.0)) for _ in range(2000)]
+    a = StepwiseCurriculum(Schedule.for_mission("mtcm"))
+    b = StepwiseCurriculum(Schedule.for_mission("mtcm", CurriculumConfig(mtcm_window=10)))
+    assert [a.on_episode_end(s) for s in scores] == [b.on_episode_end(s) for s in scores]
+    assert a.level == b.level > 0
+
+
+def test_window_state_round_trip_and_an_old_checkpoint():
+    sched = Schedule.for_mission("pam", CurriculumConfig(pam_window=10))
+    a = StepwiseCurriculum(sched)
+    for s in (500, 0, 500, 0, 500, 500):
+        a.on_episode_end(s)
+    b = StepwiseCurriculum(sched)
+    b.load_state_dict(a.state_dict())
+    assert list(b.recent) == list(a.recent) == [True, False, True, False, True, True]
+    assert [b.on_episode_end(500)] == [True]  # the fifth success in the window
+    c = StepwiseCurriculum(Schedule.for_mission("pam"))
+    c.load_state_dict({"level": 3, "n_consecutive": 2})  # written before the window existed
+    assert list(c.recent) == [True, True] and c.on_episode_end(500) is False
+    assert [c.on_episode_end(500), c.on_episode_end(500)] == [False, True]

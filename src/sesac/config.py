@@ -107,6 +107,9 @@ class CurriculumConfig:
     """PAM step C (the radius shrinks by this much per level)."""
     pam_n_required: int = 5
     """PAM N: consecutive successes that complete a level."""
+    pam_window: int | None = None
+    """PAM level-up window W: N successes among the last W episodes at a level complete it. None
+    is W = N, Algorithm 2's N in a row (a larger W is a variant, not the paper)."""
     mtcm_initial_distance_km: float = 3.5
     """MTCM initial goal: distance behind the target."""
     mtcm_final_distance_km: float = 2.4
@@ -121,6 +124,8 @@ class CurriculumConfig:
     """MTCM AA/HCA step per level."""
     mtcm_n_required: int = 10
     """MTCM N: consecutive successes that complete a level."""
+    mtcm_window: int | None = None
+    """MTCM level-up window W (as pam_window)."""
     mtcm_hold_steps: int = 5
     """MTCM steps in the cone, in a row, for success (the same at every level)."""
 
@@ -245,6 +250,9 @@ class TrainConfig:
     """Override: count successes cumulatively or consecutively for the cool-down."""
     positive_reset_on_level_up: bool | None = None
     """Override: empty the positive buffer at each curriculum level-up (a variant, not the paper)."""
+    curriculum_window: int | None = None
+    """Override: level up after N successes among the last W episodes at a level, W this value
+    (at least N; a variant, not the paper: the default is Algorithm 2's N in a row)."""
     encoder_channels: int | None = None
     """Override: Eq. (4) kernels."""
     ppo_n_steps: int | None = None
@@ -274,11 +282,14 @@ class TrainConfig:
         if self.encoder_channels is not None:
             net["encoder_channels"] = self.encoder_channels
         ppo = {"n_steps": self.ppo_n_steps} if self.ppo_n_steps is not None else {}
+        w = self.curriculum_window
+        cur = {"pam_window": w, "mtcm_window": w} if w is not None else {}
         return dataclasses.replace(
             base,
             sac=dataclasses.replace(base.sac, **sac),
             ppo=dataclasses.replace(base.ppo, **ppo),
             network=dataclasses.replace(base.network, **net),
+            curriculum=dataclasses.replace(base.curriculum, **cur),
             **top,
         )
 
@@ -290,3 +301,8 @@ class TrainConfig:
         if self.trajectory_every < 0:
             raise ValueError(f"trajectory_every must be >= 0, got {self.trajectory_every}")
         preset(self.method)  # a clear error for an unknown method
+        if self.curriculum_window is not None:
+            cur = preset(self.method).curriculum
+            n = cur.mtcm_n_required if self.mission == "mtcm" else cur.pam_n_required
+            if self.curriculum_window < n:
+                raise ValueError(f"curriculum_window must be at least the curriculum's N ({n}), got {self.curriculum_window}")

@@ -16,6 +16,7 @@ Levels are integers, 0 the initial goal; a level's criterion is computed from th
 
 from __future__ import annotations
 
+from collections import deque
 from dataclasses import dataclass
 from typing import Any
 
@@ -58,6 +59,19 @@ class Schedule:
     mission: str
     levels: tuple[Criterion, ...]
     n_required: int
+    window: int | None = None
+    """N successes among the last ``window`` episodes at a level complete it; None: N in a row."""
+
+    def __post_init__(self) -> None:
+        if self.n_required < 1:
+            raise ValueError(f"the curriculum's N must be at least 1, got {self.n_required}")
+        if self.window is not None and self.window < self.n_required:
+            raise ValueError(f"the level-up window ({self.window}) must be at least N ({self.n_required})")
+
+    @property
+    def episodes_window(self) -> int:
+        """W: the episodes at a level among which N successes complete it (N for N in a row)."""
+        return self.n_required if self.window is None else self.window
 
     @property
     def final_level(self) -> int:
@@ -73,7 +87,7 @@ class Schedule:
                 PamCriterion(radius_km=round(cfg.pam_initial_radius_km - i * cfg.pam_step_km, _DECIMALS))
                 for i in range(n + 1)
             )
-            return cls("pam", levels, cfg.pam_n_required)
+            return cls("pam", levels, cfg.pam_n_required, cfg.pam_window)
         if mission == "mtcm":
             n_d = _n_steps(cfg.mtcm_initial_distance_km, cfg.mtcm_final_distance_km, cfg.mtcm_distance_step_km)
             n_a = _n_steps(cfg.mtcm_initial_angle_deg, cfg.mtcm_final_angle_deg, cfg.mtcm_angle_step_deg)
@@ -86,7 +100,7 @@ class Schedule:
                 )
                 for i in range(max(n_d, n_a) + 1)
             )
-            return cls("mtcm", levels, cfg.mtcm_n_required)
+            return cls("mtcm", levels, cfg.mtcm_n_required, cfg.mtcm_window)
         raise ValueError(f"unknown mission {mission!r}; choose 'pam' or 'mtcm'")
 
 
@@ -111,6 +125,7 @@ class StepwiseCurriculum(EpisodeHook):
         self.enabled = bool(enabled)
         self.level = 0 if enabled else schedule.final_level
         self.n_consecutive = 0
+        self.recent: deque[bool] = deque(maxlen=schedule.episodes_window)  # this level's last W episodes
         self.env = env
         self.apply()
 
@@ -137,23 +152,27 @@ class StepwiseCurriculum(EpisodeHook):
     def _on_episode_end(self, score: float) -> bool:
         if not self.enabled or self.is_final:
             return False
-        if score >= self.success_score:
-            self.n_consecutive += 1
-        else:
-            self.n_consecutive = 0
-        if self.n_consecutive >= self.schedule.n_required:
+        success = score >= self.success_score
+        self.n_consecutive = self.n_consecutive + 1 if success else 0
+        self.recent.append(success)
+        # With W = N, "N of the last N" is Algorithm 2's N in a row.
+        if sum(self.recent) >= self.schedule.n_required:
             self.level += 1
             self.n_consecutive = 0
+            self.recent.clear()
             self.apply()
             return True
         return False
 
     def state_dict(self) -> dict[str, Any]:
-        """Level and consecutive count."""
-        return {"level": self.level, "n_consecutive": self.n_consecutive}
+        """Level, consecutive count and this level's last W outcomes."""
+        return {"level": self.level, "n_consecutive": self.n_consecutive, "recent": [bool(x) for x in self.recent]}
 
     def load_state_dict(self, state: dict[str, Any]) -> None:
-        """Restore the level and the count, and set the criterion on the environment."""
+        """Restore the level and the counts, and set the criterion on the environment."""
         self.level = int(state["level"])
         self.n_consecutive = int(state["n_consecutive"])
+        # A checkpoint from before the window knew only the run of successes in a row.
+        recent = state.get("recent", [True] * self.n_consecutive)
+        self.recent = deque((bool(x) for x in recent), maxlen=self.schedule.episodes_window)
         self.apply()
