@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import random
+
 import pytest
 
 from sesac.config import CurriculumConfig
@@ -97,7 +99,7 @@ def test_window_rule_levels_up_at_n_successes_among_the_last_w():
 
 
 def test_window_of_n_is_n_in_a_row():
-    rng = __import__("random").Random(0)
+    rng = random.Random(0)
     scores = [rng.choice((0.0, 500.0, 500.0, 500.0)) for _ in range(2000)]
     a = StepwiseCurriculum(Schedule.for_mission("mtcm"))
     b = StepwiseCurriculum(Schedule.for_mission("mtcm", CurriculumConfig(mtcm_window=10)))
