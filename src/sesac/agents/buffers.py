@@ -34,6 +34,38 @@ class Transitions(NamedTuple):
     terminations: np.ndarray
 
 
+class BufferArrays(NamedTuple):
+    """What a batch is gathered from: a buffer's ring of frames and its per-slot values."""
+
+    frames: np.ndarray
+    actions: np.ndarray
+    rewards: np.ndarray
+    terminations: np.ndarray
+    pos: np.ndarray
+
+
+def gather_transitions(arrays: BufferArrays, slots, window: int, xp=np) -> Transitions:
+    """The transitions starting at ``slots``, their windows rebuilt from the ring of frames.
+
+    ``xp`` is ``numpy`` or ``jax.numpy``: the learner gathers inside its jitted update with the
+    same function the buffer uses, so the two cannot disagree.
+    """
+    capacity = arrays.frames.shape[0]
+    t = arrays.pos[slots]
+    # Positions t-14 .. t+1 of the episode: obs uses the first 15, next_obs the last 15;
+    # a position before 0 repeats the episode's first frame, as the env pads at reset.
+    k = xp.maximum(t[:, None] + xp.arange(-window + 1, 2), 0)
+    frame_slots = (slots[:, None] - t[:, None] + k) % capacity
+    w = arrays.frames[frame_slots]
+    return Transitions(
+        obs=w[:, :-1],
+        actions=arrays.actions[slots],
+        rewards=arrays.rewards[slots],
+        next_obs=w[:, 1:],
+        terminations=arrays.terminations[slots].astype(xp.float32),
+    )
+
+
 class ReplayBuffer:
     """A FIFO of episodes stored frame by frame; windows rebuilt on sampling.
 
@@ -149,30 +181,25 @@ class ReplayBuffer:
         self._valid_idx = None
 
     # ---- reading -----------------------------------------------------------------------------
-    def sample(self, n: int, rng: np.random.Generator) -> Transitions:
-        """``n`` transitions drawn uniformly with replacement."""
+    def sample_slots(self, n: int, rng: np.random.Generator) -> np.ndarray:
+        """The slots of ``n`` transitions drawn uniformly with replacement (what :meth:`sample` gathers)."""
         if self._n_transitions == 0:
             raise ValueError("cannot sample from an empty buffer")
         if self._valid_idx is None:
             self._valid_idx = np.flatnonzero(self.valid)
-        slots = self._valid_idx[rng.integers(len(self._valid_idx), size=n)]
-        return self.gather(slots)
+        return self._valid_idx[rng.integers(len(self._valid_idx), size=n)]
+
+    def sample(self, n: int, rng: np.random.Generator) -> Transitions:
+        """``n`` transitions drawn uniformly with replacement."""
+        return self.gather(self.sample_slots(n, rng))
 
     def gather(self, slots: np.ndarray) -> Transitions:
         """The transitions starting at the given slots, windows rebuilt from the frames."""
-        t = self.pos[slots].astype(np.int64)
-        # Positions t-14 .. t+1 of the episode: obs uses the first 15, next_obs the last 15;
-        # a position before 0 repeats the episode's first frame, as the env pads at reset.
-        k = np.maximum(t[:, None] + np.arange(-self.window + 1, 2), 0)
-        frame_slots = (slots[:, None] - t[:, None] + k) % self.capacity
-        w = self.frames[frame_slots]
-        return Transitions(
-            obs=w[:, :-1],
-            actions=self.actions[slots],
-            rewards=self.rewards[slots],
-            next_obs=w[:, 1:],
-            terminations=self.terminations[slots].astype(np.float32),
-        )
+        return gather_transitions(self.arrays(), slots, self.window)
+
+    def arrays(self) -> "BufferArrays":
+        """The arrays that :func:`gather_transitions` reads (views, not copies)."""
+        return BufferArrays(self.frames, self.actions, self.rewards, self.terminations, self.pos)
 
     # ---- checkpoint --------------------------------------------------------------------------
     def state_dict(self) -> dict[str, np.ndarray]:
@@ -262,13 +289,21 @@ class MixedSampler:
             return 0
         return int(round(self.batch_size * self.positive_ratio))
 
-    def sample(self, rng: np.random.Generator) -> Transitions:
-        """One batch of ``batch_size`` transitions."""
+    def sample_slots(self, rng: np.random.Generator) -> tuple[np.ndarray, np.ndarray]:
+        """The slots of one batch: (positive-buffer slots, replay slots), in :meth:`sample`'s order."""
         n_pos = self.n_positive
-        if n_pos == 0:
-            return self.replay.sample(self.batch_size, rng)
-        pos = self.positive.sample(n_pos, rng)
-        if n_pos == self.batch_size:
-            return pos
-        rep = self.replay.sample(self.batch_size - n_pos, rng)
-        return Transitions(*(np.concatenate([p, r]) for p, r in zip(pos, rep)))
+        pos = self.positive.sample_slots(n_pos, rng) if n_pos else np.zeros(0, np.int64)
+        rep = self.replay.sample_slots(self.batch_size - n_pos, rng) if n_pos < self.batch_size else np.zeros(0, np.int64)
+        return pos, rep
+
+    def sample(self, rng: np.random.Generator) -> Transitions:
+        """One batch of ``batch_size`` transitions, positive ones first."""
+        return self.gather(*self.sample_slots(rng))
+
+    def gather(self, pos: np.ndarray, rep: np.ndarray) -> Transitions:
+        """The batch of the slots :meth:`sample_slots` drew."""
+        if len(pos) == 0:
+            return self.replay.gather(rep)
+        if len(rep) == 0:
+            return self.positive.gather(pos)
+        return Transitions(*(np.concatenate([p, r]) for p, r in zip(self.positive.gather(pos), self.replay.gather(rep))))

@@ -25,7 +25,7 @@ import jax.numpy as jnp
 import numpy as np
 import optax
 
-from sesac.agents.buffers import EpisodeBuffer, MixedSampler, ReplayBuffer, Transitions
+from sesac.agents.buffers import BufferArrays, EpisodeBuffer, MixedSampler, ReplayBuffer, Transitions, gather_transitions
 from sesac.agents.checkpointing import core_checkpoint, core_restore
 from sesac.agents.networks import Actor, TwinCritic, tanh_gaussian_sample
 from sesac.curriculum import EpisodeHook
@@ -153,12 +153,15 @@ def _update(state: SACState, batch: Transitions, key: jax.Array, *, nets: SACNet
 
     target_critic_params = optax.incremental_update(critic_params, state.target_critic_params, nets.tau)
 
-    if tune_alpha:
-        al_loss, al_grad = jax.value_and_grad(alpha_loss)(state.log_alpha, log_prob, nets.target_entropy)
-        al_update, alpha_opt_state = nets.alpha_opt.update(al_grad, state.alpha_opt_state, state.log_alpha)
-        log_alpha = optax.apply_updates(state.log_alpha, al_update)
-    else:
-        al_loss, alpha_opt_state, log_alpha = jnp.zeros(()), state.alpha_opt_state, state.log_alpha
+    # tune_alpha may be a traced boolean (the multi-step call takes it as an argument, so one
+    # compiled loop serves before and after the cool-down): compute the step, then select.
+    al_loss, al_grad = jax.value_and_grad(alpha_loss)(state.log_alpha, log_prob, nets.target_entropy)
+    al_update, tuned_opt_state = nets.alpha_opt.update(al_grad, state.alpha_opt_state, state.log_alpha)
+    log_alpha = jnp.where(tune_alpha, optax.apply_updates(state.log_alpha, al_update), state.log_alpha)
+    alpha_opt_state = jax.tree_util.tree_map(
+        lambda new, old: jnp.where(tune_alpha, new, old), tuned_opt_state, state.alpha_opt_state
+    )
+    al_loss = jnp.where(tune_alpha, al_loss, 0.0)
 
     new_state = SACState(
         actor_params=actor_params,
@@ -195,6 +198,31 @@ def _update_and_split(state: SACState, batch: Transitions, key: jax.Array, metri
     key, sub = jax.random.split(key)
     state, metrics = _update(state, batch, sub, nets=nets, tune_alpha=tune_alpha)
     return state, key, metric_sum + jnp.stack([metrics[k] for k in METRIC_NAMES])
+
+
+MAX_STEPS_PER_CALL = 1024
+"""Gradient steps per call of :func:`_update_loop` at most (the slot arrays are this long)."""
+
+
+@partial(jax.jit, static_argnames=("nets", "window"), donate_argnames=("state", "metric_sum"))
+def _update_loop(state: SACState, key: jax.Array, metric_sum: jax.Array, n: jax.Array, tune_alpha: jax.Array,
+                 replay: BufferArrays, positive: BufferArrays | None, replay_slots: jax.Array,
+                 positive_slots: jax.Array, *, nets: SACNets, window: int):
+    # The first n rows of the slot arrays, one gradient step each, in one call: each batch is
+    # gathered from the buffers' arrays inside the call, then the step is _update_and_split's.
+    # n and tune_alpha are traced, so one compiled loop serves every episode length and both
+    # sides of the cool-down (docs/DESIGN.md, "Performance").
+    def step(i, carry):
+        state, key, metric_sum = carry
+        batch = gather_transitions(replay, replay_slots[i], window, jnp)
+        if positive is not None:
+            pos = gather_transitions(positive, positive_slots[i], window, jnp)
+            batch = Transitions(*(jnp.concatenate([p, r]) for p, r in zip(pos, batch)))
+        key, sub = jax.random.split(key)
+        state, metrics = _update(state, batch, sub, nets=nets, tune_alpha=tune_alpha)
+        return state, key, metric_sum + jnp.stack([metrics[k] for k in METRIC_NAMES])
+
+    return jax.lax.fori_loop(0, n, step, (state, key, metric_sum))
 
 
 @partial(jax.jit, static_argnames=("actor", "deterministic"))
@@ -368,17 +396,38 @@ class SACLearner:
 
     # ---- learning ----------------------------------------------------------------------------
     def train(self, n: int) -> None:
-        """Take ``n`` gradient steps, if enough data has been collected."""
-        if self.env_steps < self.learning_starts or len(self.replay) == 0:
+        """Take ``n`` gradient steps, if enough data has been collected.
+
+        The batches are drawn from the generator exactly as :meth:`MixedSampler.sample` draws
+        them one after another (the buffers do not change during the call). One step goes
+        through :func:`_update_and_split` with a batch built in numpy; more go through
+        :func:`_update_loop`, which gathers them itself.
+        """
+        if self.env_steps < self.learning_starts or len(self.replay) == 0 or n <= 0:
             return
         tune = not self.cool_down.frozen
-        for _ in range(n):
+        if n == 1:
             batch = self.sampler.sample(self.rng)
             self.state, self.key, self._metric_sum = _update_and_split(
                 self.state, batch, self.key, self._metric_sum, nets=self.nets, tune_alpha=tune
             )
-            self._n_pending += 1
-            self.n_updates += 1
+        else:
+            n_pos = self.sampler.n_positive
+            # Device copies once per call: the buffers change only between calls.
+            replay = BufferArrays(*(jnp.array(a) for a in self.replay.arrays()))
+            positive = BufferArrays(*(jnp.array(a) for a in self.positive.arrays())) if n_pos else None
+            for start in range(0, n, MAX_STEPS_PER_CALL):
+                k = min(MAX_STEPS_PER_CALL, n - start)
+                pos_slots = np.zeros((MAX_STEPS_PER_CALL, n_pos), np.int32)
+                rep_slots = np.zeros((MAX_STEPS_PER_CALL, self.sampler.batch_size - n_pos), np.int32)
+                for i in range(k):
+                    pos_slots[i], rep_slots[i] = self.sampler.sample_slots(self.rng)
+                self.state, self.key, self._metric_sum = _update_loop(
+                    self.state, self.key, self._metric_sum, np.int32(k), np.bool_(tune), replay, positive,
+                    rep_slots, pos_slots, nets=self.nets, window=self.replay.window,
+                )
+        self._n_pending += n
+        self.n_updates += n
 
     def _drain_metrics(self) -> dict[str, float]:
         if self._n_pending == 0:
