@@ -17,6 +17,8 @@ from typing import Literal
 import numpy as np
 import tyro
 
+from sesac.checks import check_out_file, finite, require
+
 
 def _record_actions(mission: str, steps: int, seed: int) -> tuple[np.ndarray, np.ndarray]:
     """Random actions and the steps after which the env's episode ended (to replay on bare JSBSim)."""
@@ -113,6 +115,17 @@ class BenchArgs:
     """seconds per side of the learner benchmark"""
     json_out: Path | None = None
     """also write the result as JSON here"""
+
+    def __post_init__(self) -> None:
+        """Range checks, each a one-line ValueError naming the option (sesac.checks)."""
+        require(self.steps >= 1, "--steps", self.steps, "at least 1")
+        require(self.rounds >= 1, "--rounds", self.rounds, "at least 1")
+        require(self.seconds > 0.0 and finite(self.seconds), "--seconds", self.seconds, "a positive number")
+
+    def validate(self) -> None:
+        """Checks that need the file system; ``sesac bench`` runs them first."""
+        if self.json_out is not None:
+            check_out_file(self.json_out, "--json-out")
 
 
 def bench_cli(args: BenchArgs) -> int:

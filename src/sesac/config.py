@@ -15,6 +15,8 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Literal
 
+from sesac.checks import check_aircraft, check_out_dir, check_rates, finite, require
+
 Algorithm = Literal["sac", "ppo"]
 CoolDownMode = Literal["cumulative", "consecutive"]
 METHODS = ("ppo", "sac", "sac-p", "sac-pc", "sesac")
@@ -294,15 +296,38 @@ class TrainConfig:
         )
 
     def __post_init__(self) -> None:
-        if self.episodes < 1:
-            raise ValueError(f"episodes must be at least 1, got {self.episodes}")
-        if self.checkpoint_every < 1:
-            raise ValueError(f"checkpoint_every must be at least 1, got {self.checkpoint_every}")
-        if self.trajectory_every < 0:
-            raise ValueError(f"trajectory_every must be >= 0, got {self.trajectory_every}")
+        """Range checks of every option, each a one-line ValueError naming the option (sesac.checks)."""
         preset(self.method)  # a clear error for an unknown method
+        require(self.episodes >= 1, "--episodes", self.episodes, "at least 1")
+        require(self.seed >= 0, "--seed", self.seed, "at least 0 (NumPy seeds are non-negative)")
+        require(self.learning_starts >= 0, "--learning-starts", self.learning_starts, "at least 0")
+        require(self.checkpoint_every >= 1, "--checkpoint-every", self.checkpoint_every, "at least 1")
+        require(self.trajectory_every >= 0, "--trajectory-every", self.trajectory_every, "at least 0 (0: never)")
+        check_rates(self.agent_hz, self.sim_hz)
+        # The overrides: None keeps the preset's (valid) value.
+        for option, value, ok, allowed in (
+            ("--positive-ratio", self.positive_ratio, lambda x: 0.0 <= x <= 1.0, "in [0, 1]"),
+            ("--gamma", self.gamma, lambda x: 0.0 <= x < 1.0, "in [0, 1)"),
+            ("--actor-lr", self.actor_lr, lambda x: x > 0.0 and finite(x), "a positive number"),
+            ("--critic-lr", self.critic_lr, lambda x: x > 0.0 and finite(x), "a positive number"),
+            ("--batch-size", self.batch_size, lambda x: x >= 1, "at least 1"),
+            ("--tau", self.tau, lambda x: 0.0 < x <= 1.0, "in (0, 1]"),
+            ("--success-score", self.success_score, finite, "a finite number"),
+            ("--cool-down-threshold", self.cool_down_threshold, lambda x: x >= 1, "at least 1"),
+            # alpha is kept as log(alpha): the cool-down value must be positive.
+            ("--alpha-cool", self.alpha_cool, lambda x: x > 0.0 and finite(x), "a positive number"),
+            ("--encoder-channels", self.encoder_channels, lambda x: x >= 0, "at least 0 (0: the flat window)"),
+            ("--ppo-n-steps", self.ppo_n_steps, lambda x: x >= 1, "at least 1"),
+        ):
+            if value is not None:
+                require(ok(value), option, value, allowed)
         if self.curriculum_window is not None:
             cur = preset(self.method).curriculum
             n = cur.mtcm_n_required if self.mission == "mtcm" else cur.pam_n_required
-            if self.curriculum_window < n:
-                raise ValueError(f"curriculum_window must be at least the curriculum's N ({n}), got {self.curriculum_window}")
+            require(self.curriculum_window >= n, "--curriculum-window", self.curriculum_window,
+                    f"at least the curriculum's N ({n})")
+
+    def validate(self) -> None:
+        """Checks that need the file system or the JSBSim data; ``sesac train`` runs them first."""
+        check_aircraft(self.aircraft)
+        check_out_dir(self.out)

@@ -24,6 +24,7 @@ from typing import Annotated, Any
 import numpy as np
 import tyro
 
+from sesac.checks import check_out_dir, require
 from sesac.experiments.metrics import first_convergent_episode
 
 def _stats(scores: np.ndarray, successes: np.ndarray, success_score: float, start: int = 0) -> dict[str, Any]:
@@ -72,14 +73,57 @@ def summarize_episodes(path: str | Path, success_score: float = 490.0) -> dict[s
 class EvaluateArgs:
     """``sesac evaluate RUN``: fly the final policy of a run deterministically."""
 
-    run_dir: Annotated[Path, tyro.conf.Positional]
+    run_dir: Annotated[Path, tyro.conf.Positional, tyro.conf.arg(metavar="RUN")]
     """Run folder written by ``sesac train``."""
     episodes: int = 10
     """Episodes to fly."""
     seed: int = 0
     """Seed of the evaluation episodes' resets."""
     out: Path | None = None
-    """Where to write the results (default RUN/eval)."""
+    """Where to write the results (default RUN/eval); a folder that holds an evaluation is refused."""
+    force: bool = False
+    """Overwrite the evaluation already in the output folder."""
+
+    def __post_init__(self) -> None:
+        """Range checks, each a one-line ValueError naming the option (sesac.checks)."""
+        require(self.episodes >= 1, "--episodes", self.episodes, "at least 1")
+        require(self.seed >= 0, "--seed", self.seed, "at least 0 (NumPy seeds are non-negative)")
+
+    def validate(self) -> None:
+        """Checks of the run folder and the output folder; ``sesac evaluate`` runs them first."""
+        run = Path(self.run_dir)
+        for name in ("config.yaml", "policy.msgpack"):
+            if not (run / name).is_file():
+                why = " (is the run finished?)" if name == "policy.msgpack" else ""
+                raise ValueError(f"RUN must be a run folder of `sesac train`, got {str(run)!r}: it has no {name}{why}")
+        out = eval_dir(run, self.out)
+        option = "--out" if self.out is not None else "--out (default RUN/eval)"
+        check_out_dir(out, option)
+        if not self.force:
+            check_no_evaluation(out, option)
+
+
+EVAL_FILES = ("results.json", "trajectory.npz", "trajectory.png", "episode.acmi")
+"""What :func:`evaluate` writes; any of them in the output folder means an earlier evaluation."""
+
+
+class EvaluationExistsError(ValueError):
+    """The output folder already holds an evaluation (nothing is overwritten without ``force``)."""
+
+
+def eval_dir(run_dir: Path, out: str | Path | None) -> Path:
+    """The folder an evaluation of ``run_dir`` writes to: ``out``, or ``run_dir/eval``."""
+    return Path(out) if out is not None else Path(run_dir) / "eval"
+
+
+def check_no_evaluation(out_dir: Path, option: str = "--out") -> None:
+    """Raise :class:`EvaluationExistsError` if ``out_dir`` holds a file of an earlier evaluation."""
+    found = [name for name in EVAL_FILES if (Path(out_dir) / name).exists()]
+    if found:
+        raise EvaluationExistsError(
+            f"{option} must not hold an earlier evaluation, got {str(out_dir)!r} with {', '.join(found)}; "
+            "pass --force to overwrite it, or --out DIR to write elsewhere"
+        )
 
 
 def load_train_config(run_dir: Path):
@@ -112,8 +156,14 @@ def load_policy(run_dir: Path, obs_shape: tuple[int, ...], action_dim: int):
     return actor, params
 
 
-def evaluate(run_dir: str | Path, episodes: int = 10, seed: int = 0, *, env=None, out: str | Path | None = None) -> dict[str, Any]:
-    """Fly ``episodes`` deterministic episodes under the final goal; results dict (also results.json)."""
+def evaluate(
+    run_dir: str | Path, episodes: int = 10, seed: int = 0, *, env=None, out: str | Path | None = None, force: bool = False,
+) -> dict[str, Any]:
+    """Fly ``episodes`` deterministic episodes under the final goal; results dict (also results.json).
+
+    The files go to ``out`` (default ``run_dir/eval``); one that already holds an evaluation is
+    an :class:`EvaluationExistsError` unless ``force``, so an earlier result is never lost.
+    """
     import jax
     import jax.numpy as jnp
 
@@ -123,6 +173,9 @@ def evaluate(run_dir: str | Path, episodes: int = 10, seed: int = 0, *, env=None
     from sesac.viz.trajectory import plot_trajectory
 
     run_dir = Path(run_dir)
+    out_dir = eval_dir(run_dir, out)
+    if not force:
+        check_no_evaluation(out_dir)
     cfg = load_train_config(run_dir)
     if env is None:
         env = make_env(cfg)
@@ -131,7 +184,6 @@ def evaluate(run_dir: str | Path, episodes: int = 10, seed: int = 0, *, env=None
     env.unwrapped.set_criterion(final)
     actor, params = load_policy(run_dir, env.observation_space.shape, int(np.prod(env.action_space.shape)))
     policy = jax.jit(lambda p, o: jnp.tanh(actor.apply(p, o[None])[0][0]))
-    out_dir = Path(out) if out is not None else run_dir / "eval"
     out_dir.mkdir(parents=True, exist_ok=True)
 
     scores, successes, first = [], [], None
@@ -163,6 +215,7 @@ def evaluate(run_dir: str | Path, episodes: int = 10, seed: int = 0, *, env=None
     result = {
         "run_dir": str(run_dir),
         "episodes": episodes,
+        "seed": seed,
         "success_rate": float(np.mean(successes)),
         "successes": int(np.sum(successes)),
         "mean_score": float(scores_a.mean()),
@@ -172,6 +225,9 @@ def evaluate(run_dir: str | Path, episodes: int = 10, seed: int = 0, *, env=None
         "scores": [float(s) for s in scores],
         "files": {},
     }
+    if force:  # the old files go only now, once the new evaluation is done, and none of them stays
+        for name in EVAL_FILES:
+            (out_dir / name).unlink(missing_ok=True)
     if first is not None:
         first.save(out_dir / "trajectory.npz")
         result["files"]["trajectory_png"] = str(plot_trajectory(first, out_dir / "trajectory.png"))
@@ -187,10 +243,7 @@ def evaluate(run_dir: str | Path, episodes: int = 10, seed: int = 0, *, env=None
 
 def evaluate_cli(args: EvaluateArgs) -> int:
     """``sesac evaluate``: print success rate and score statistics; the exit code."""
-    if not (args.run_dir / "policy.msgpack").exists():
-        print(f"sesac evaluate: {args.run_dir} has no policy.msgpack (is the run finished?)")
-        return 2
-    r = evaluate(args.run_dir, args.episodes, args.seed, out=args.out)
+    r = evaluate(args.run_dir, args.episodes, args.seed, out=args.out, force=args.force)
     print(
         f"{r['episodes']} episodes: success rate {r['success_rate']:.0%}, score mean {r['mean_score']:.2f} "
         f"(std {r['std_score']:.2f}, min {r['min_score']:.2f}, max {r['max_score']:.2f})"

@@ -12,6 +12,7 @@ from typing import Any, Callable, Literal
 import gymnasium as gym
 import numpy as np
 
+from sesac.checks import check_aircraft, check_out_dir, check_rates, require
 from sesac.viz.trajectory import Trajectory
 
 Act = Callable[[np.ndarray, dict[str, Any]], np.ndarray]
@@ -97,6 +98,22 @@ class FlyArgs:
     sim_hz: int = 120
     """simulation rate [Hz]"""
 
+    def __post_init__(self) -> None:
+        """Range checks, each a one-line ValueError naming the option (sesac.checks)."""
+        require(self.episodes >= 1, "--episodes", self.episodes, "at least 1")
+        require(self.seed >= 0, "--seed", self.seed, "at least 0 (NumPy seeds are non-negative)")
+        check_rates(self.agent_hz, self.sim_hz)
+
+    @property
+    def out_dir(self) -> Path:
+        """The output folder: ``--out``, or runs/fly/<mission>-<policy>."""
+        return Path(self.out) if self.out is not None else Path("runs") / "fly" / f"{self.mission}-{self.policy}"
+
+    def validate(self) -> None:
+        """Checks that need the file system or the JSBSim data; ``sesac fly`` runs them first."""
+        check_aircraft(self.aircraft)
+        check_out_dir(self.out_dir)
+
 
 def fly(args: FlyArgs) -> int:
     """Run ``sesac fly``: print each episode's outcome, write PNG, ACMI, trajectory and summary."""
@@ -105,11 +122,9 @@ def fly(args: FlyArgs) -> int:
     from sesac.viz.acmi import write_acmi
     from sesac.viz.trajectory import plot_trajectory
 
-    if args.episodes < 1:
-        raise SystemExit(f"sesac fly: --episodes must be at least 1, got {args.episodes}")
     env = sesac.envs.make(args.mission, aircraft=args.aircraft, agent_hz=args.agent_hz, sim_hz=args.sim_hz)
     pilot = make_pilot(args.mission, args.policy, seed=args.seed)
-    out = Path(args.out) if args.out is not None else Path("runs") / "fly" / f"{args.mission}-{args.policy}"
+    out = args.out_dir
     out.mkdir(parents=True, exist_ok=True)
 
     def act(obs, info):

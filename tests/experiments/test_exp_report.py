@@ -116,7 +116,8 @@ def test_bad_folders_are_clear_errors(tmp_path, capsys):
     one_run = run_dir(grid, "pam", "sac", 0)
     assert report_cli(ReportArgs(dir=one_run)) == 2
     assert "single training run" in capsys.readouterr().err
-    assert report_cli(ReportArgs(dir=grid, window=0)) == 2
+    with pytest.raises(ValueError, match="--window must be at least 1"):
+        ReportArgs(dir=grid, window=0)
 
 
 def test_runs_of_another_configuration_are_refused(tmp_path, capsys):

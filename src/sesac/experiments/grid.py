@@ -27,6 +27,7 @@ from concurrent.futures.process import BrokenProcessPool
 from dataclasses import dataclass
 from pathlib import Path
 
+from sesac.checks import check_out_dir
 from sesac.experiments.layout import (
     METHODS,
     MISSIONS,
@@ -67,6 +68,11 @@ class CompareArgs:
     """Runs at once (default: os.cpu_count()); each worker is pinned to one thread."""
     ray_address: str | None = None
     """None: local process pool; "local": start a local Ray; otherwise a Ray address ("auto", "ray://host:10001")."""
+
+    def validate(self) -> None:
+        """Every check of :func:`parse_grid`, and a writable ``--out``; ``sesac compare`` runs them first."""
+        parse_grid(self)
+        check_out_dir(self.out)
 
 
 @dataclass(frozen=True)
@@ -147,20 +153,20 @@ def parse_grid(args: CompareArgs) -> Grid:
     """Check the request (mission, methods, seeds, episodes, workers) before anything runs."""
     mission = args.mission.strip().lower()
     if mission not in MISSIONS:
-        raise GridError(f"unknown mission {args.mission!r}; expected one of {', '.join(MISSIONS)}")
+        raise GridError(f"--mission: unknown mission {args.mission!r}; expected one of {', '.join(MISSIONS)}")
     valid = known_methods()
     methods = [m.lower() for m in _split_list(args.methods, "methods")]
     unknown = [m for m in methods if m not in valid]
     if unknown:
-        raise GridError(f"unknown method(s) {', '.join(unknown)}; expected some of {', '.join(valid)}")
+        raise GridError(f"--methods: unknown method(s) {', '.join(unknown)}; expected some of {', '.join(valid)}")
     seeds = []
     for s in _split_list(args.seeds, "seeds"):
         try:
             seeds.append(int(s))
         except ValueError:
-            raise GridError(f"seed {s!r} is not an integer") from None
+            raise GridError(f"--seeds: seed {s!r} is not an integer") from None
         if seeds[-1] < 0:
-            raise GridError(f"seed {s!r} is negative")
+            raise GridError(f"--seeds: seed {s!r} is negative; seeds must be integers >= 0")
     if args.episodes < 1:
         raise GridError(f"--episodes must be at least 1, got {args.episodes}")
     if args.workers is not None and args.workers < 1:

@@ -23,11 +23,13 @@ import sys
 import zlib
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import Annotated
 
 import numpy as np
 import pandas as pd
 import tyro
 
+from sesac.checks import check_out_dir, require
 from sesac.experiments import figures
 from sesac.experiments.layout import (
     EPISODES_FILE,
@@ -65,7 +67,7 @@ METHOD_LABELS = {"ppo": "PPO", "sac": "SAC", "sac-p": "SAC-P", "sac-pc": "SAC-PC
 class ReportArgs:
     """Tables 5 and 6 and Figures 8-13 of a grid folder written by `sesac compare`."""
 
-    dir: tyro.conf.Positional[Path]
+    dir: Annotated[Path, tyro.conf.Positional, tyro.conf.arg(metavar="DIR")]
     """Grid folder (the --out of `sesac compare`)."""
     out: Path | None = None
     """Where to write the tables and figures (default: DIR/report)."""
@@ -83,6 +85,21 @@ class ReportArgs:
     """Put unfinished runs (no summary.json) in the tables and figures as they stand."""
     figures: bool = True
     """Write the PNG figures (--no-figures: tables only)."""
+
+    def __post_init__(self) -> None:
+        """Range checks, each a one-line ValueError naming the option (sesac.checks)."""
+        require(self.window >= 1, "--window", self.window, "at least 1")
+        require(self.stages >= 1, "--stages", self.stages, "at least 1")
+        require(0.0 < self.confidence < 1.0, "--confidence", self.confidence, "in (0, 1)")
+        require(self.resamples >= 1, "--resamples", self.resamples, "at least 1")
+        require(self.seed >= 0, "--seed", self.seed, "at least 0 (NumPy seeds are non-negative)")
+
+    def validate(self) -> None:
+        """Checks of the grid folder and the output folder; ``sesac report`` runs them first."""
+        if not Path(self.dir).is_dir():
+            raise ValueError(f"DIR must be the grid folder of `sesac compare`, got {str(self.dir)!r}, which is not a folder")
+        check_out_dir(self.out if self.out is not None else Path(self.dir) / "report",
+                      "--out" if self.out is not None else "--out (default DIR/report)")
 
 
 @dataclass(frozen=True)
@@ -602,15 +619,6 @@ def write_report(args: ReportArgs) -> tuple[Path, dict[str, MissionRuns]]:
 
 def report_cli(args: ReportArgs) -> int:
     """Entry point of ``sesac report``: 0 when the report is written, 2 when the folder cannot be read."""
-    for name, value, ok in (
-        ("--window", args.window, args.window >= 1),
-        ("--stages", args.stages, args.stages >= 1),
-        ("--resamples", args.resamples, args.resamples >= 1),
-        ("--confidence", args.confidence, 0.0 < args.confidence < 1.0),
-    ):
-        if not ok:
-            print(f"sesac report: {name} {value} is out of range", file=sys.stderr)
-            return 2
     try:
         out, grid = write_report(args)
     except GridError as err:

@@ -1,0 +1,86 @@
+"""Checks of command-line input, each failing with a one-line :class:`ValueError`.
+
+Every message names the option, the value given and what is allowed, e.g.
+``--tau must be in (0, 1], got 2.0``; ``sesac.cli.main`` prints it as
+``sesac <command>: error: <message>`` and exits with 2, before any work starts.
+
+Range checks (:func:`require`) are cheap and pure: the argument dataclasses call them from
+``__post_init__``. The others look at the file system or at the installed JSBSim data, so the
+dataclasses call them from a ``validate()`` method that only the command line runs (a library
+caller that builds a configuration from a saved file must not fail because, say, the folder is
+read-only now).
+"""
+
+from __future__ import annotations
+
+import math
+import tempfile
+from pathlib import Path
+
+
+def require(ok: bool, option: str, value: object, allowed: str) -> None:
+    """Raise ``ValueError("<option> must be <allowed>, got <value>")`` unless ``ok``."""
+    if not ok:
+        raise ValueError(f"{option} must be {allowed}, got {value!r}")
+
+
+def finite(x: float) -> bool:
+    """Whether ``x`` is a finite number (tyro accepts ``nan`` and ``inf`` for a float)."""
+    return math.isfinite(x)
+
+
+def check_rates(agent_hz: int, sim_hz: int) -> None:
+    """``--sim-hz`` positive and ``--agent-hz`` one of its divisors (whole simulation steps per action)."""
+    require(sim_hz >= 1, "--sim-hz", sim_hz, "at least 1")
+    divisors = [d for d in range(1, sim_hz + 1) if sim_hz % d == 0]
+    shown = ", ".join(map(str, divisors)) if len(divisors) <= 24 else f"{divisors[0]}, ..., {divisors[-1]}"
+    require(agent_hz in divisors, "--agent-hz", agent_hz, f"a divisor of --sim-hz {sim_hz} ({shown})")
+
+
+def check_aircraft(name: str, option: str = "--aircraft") -> None:
+    """The aircraft must be one of the JSBSim data (``<root>/aircraft/<name>/<name>.xml``)."""
+    from sesac.sim.simulation import available_aircraft  # imports jsbsim: only when checked
+
+    known = available_aircraft()
+    require(name in known, option, name, f"an aircraft of the JSBSim data ({', '.join(known)})")
+
+
+def _writable(folder: Path) -> bool:
+    # Try it rather than ask os.access: root passes every permission test, and some file systems
+    # (/proc, read-only mounts seen through a container) refuse what the permission bits allow.
+    try:
+        with tempfile.TemporaryFile(dir=folder):
+            return True
+    except OSError:
+        return False
+
+
+def _nearest_existing(path: Path) -> Path:
+    path = path.absolute()
+    while not path.exists() and path != path.parent:
+        path = path.parent
+    return path
+
+
+def check_out_dir(path: Path, option: str = "--out") -> None:
+    """``path`` is a folder, or can be made one, and can be written to."""
+    path = Path(path)
+    if path.exists() and not path.is_dir():
+        raise ValueError(f"{option} must be a folder, got {str(path)!r}, which is a file")
+    base = _nearest_existing(path)
+    if not base.is_dir():
+        raise ValueError(f"{option} must be a folder that can be made, got {str(path)!r}: {str(base)!r} is a file")
+    if not _writable(base):
+        raise ValueError(f"{option} must be a writable folder, got {str(path)!r}: {str(base)!r} cannot be written")
+
+
+def check_out_file(path: Path, option: str) -> None:
+    """``path`` is a file, or can be made one, in a folder that can be written to."""
+    path = Path(path)
+    if path.is_dir():
+        raise ValueError(f"{option} must be a file, got {str(path)!r}, which is a folder")
+    base = _nearest_existing(path.parent)
+    if not base.is_dir():
+        raise ValueError(f"{option} must be a file in a folder that can be made, got {str(path)!r}: {str(base)!r} is a file")
+    if not _writable(base):
+        raise ValueError(f"{option} must be a file in a writable folder, got {str(path)!r}: {str(base)!r} cannot be written")

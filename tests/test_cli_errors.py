@@ -1,0 +1,181 @@
+"""Every bad input of every command: one line on stderr naming the option, exit code 2, no work.
+
+The commands' work functions are replaced by one that fails the test, so each case also proves
+that the input is checked before anything runs (and no training starts: these tests are fast).
+"""
+
+from __future__ import annotations
+
+import importlib
+import os
+from pathlib import Path
+
+import pytest
+
+from sesac.cli import COMMANDS, main
+
+# Placeholders in the argument lists, replaced by paths of each test's tmp_path.
+FILE, DIR, MISSING, UNWRITABLE = "{file}", "{dir}", "{missing}", "{unwritable}"
+
+CASES = [
+    # sesac train: TrainConfig.__post_init__ and validate()
+    (["train", "--seed", "-1"], "--seed", "-1"),
+    (["train", "--seed", "abc"], "--seed", "abc"),
+    (["train", "--episodes", "0"], "--episodes", "at least 1"),
+    (["train", "--agent-hz", "7"], "--agent-hz", "divisor of --sim-hz 120"),
+    (["train", "--sim-hz", "0"], "--sim-hz", "at least 1"),
+    (["train", "--aircraft", "nope"], "--aircraft", "f16"),
+    (["train", "--mission", "moon"], "--mission", "pam, mtcm"),
+    (["train", "--method", "ddpg"], "--method", "sesac"),
+    (["train", "--updates", "often"], "--updates", "episode"),
+    (["train", "--positive-ratio", "2"], "--positive-ratio", "[0, 1]"),
+    (["train", "--encoder-channels", "-1"], "--encoder-channels", "at least 0"),
+    (["train", "--batch-size", "0"], "--batch-size", "at least 1"),
+    (["train", "--batch-size", "-3"], "--batch-size", "-3"),
+    (["train", "--gamma", "1.5"], "--gamma", "[0, 1)"),
+    (["train", "--gamma", "1"], "--gamma", "[0, 1)"),
+    (["train", "--tau", "2"], "--tau", "(0, 1], got 2.0"),
+    (["train", "--tau", "0"], "--tau", "(0, 1]"),
+    (["train", "--actor-lr", "-1"], "--actor-lr", "positive"),
+    (["train", "--critic-lr", "0"], "--critic-lr", "positive"),
+    (["train", "--critic-lr", "-0.001"], "--critic-lr", "positive"),
+    (["train", "--success-score", "nan"], "--success-score", "finite"),
+    (["train", "--alpha-cool", "0"], "--alpha-cool", "positive"),
+    (["train", "--cool-down-threshold", "0"], "--cool-down-threshold", "at least 1"),
+    (["train", "--ppo-n-steps", "0"], "--ppo-n-steps", "at least 1"),
+    (["train", "--curriculum-window", "2"], "--curriculum-window", "N (5)"),
+    (["train", "--learning-starts", "-1"], "--learning-starts", "at least 0"),
+    (["train", "--checkpoint-every", "0"], "--checkpoint-every", "at least 1"),
+    (["train", "--trajectory-every", "-1"], "--trajectory-every", "at least 0"),
+    (["train", "--no-such-option", "1"], "--no-such-option", "unrecognized"),
+    (["train", "--out", FILE], "--out", "is a file"),
+    (["train", "--out", f"{FILE}/run"], "--out", "is a file"),
+    (["train", "--out", f"{UNWRITABLE}/run"], "--out", "writable"),
+    # sesac fly
+    (["fly", "--episodes", "0"], "--episodes", "at least 1"),
+    (["fly", "--seed", "-1"], "--seed", "at least 0"),
+    (["fly", "--agent-hz", "7"], "--agent-hz", "divisor"),
+    (["fly", "--aircraft", "nope"], "--aircraft", "f16"),
+    (["fly", "--policy", "smart"], "--policy", "scripted"),
+    (["fly", "--out", FILE], "--out", "is a file"),
+    (["fly", "--out", UNWRITABLE], "--out", "writable"),
+    # sesac evaluate
+    (["evaluate", DIR, "--episodes", "0"], "--episodes", "at least 1"),
+    (["evaluate", DIR, "--seed", "-1"], "--seed", "at least 0"),
+    (["evaluate", MISSING], "RUN", "config.yaml"),
+    (["evaluate"], "RUN", "missing"),
+    # sesac compare
+    (["compare", "--seeds", "-1"], "--seeds", "negative"),
+    (["compare", "--seeds", "0,x"], "--seeds", "not an integer"),
+    (["compare", "--methods", "sac,ddpg"], "--methods", "ddpg"),
+    (["compare", "--mission", "moon"], "--mission", "moon"),
+    (["compare", "--episodes", "0"], "--episodes", "at least 1"),
+    (["compare", "--workers", "0"], "--workers", "at least 1"),
+    (["compare", "--out", FILE], "--out", "is a file"),
+    (["compare", "--out", f"{UNWRITABLE}/grid"], "--out", "writable"),
+    # sesac report
+    (["report", DIR, "--window", "0"], "--window", "at least 1"),
+    (["report", DIR, "--stages", "0"], "--stages", "at least 1"),
+    (["report", DIR, "--confidence", "1.5"], "--confidence", "(0, 1)"),
+    (["report", DIR, "--resamples", "0"], "--resamples", "at least 1"),
+    (["report", DIR, "--seed", "-1"], "--seed", "at least 0"),
+    (["report", MISSING], "DIR", "not a folder"),
+    (["report", DIR, "--out", FILE], "--out", "is a file"),
+    # sesac bench
+    (["bench", "env", "--steps", "0"], "--steps", "at least 1"),
+    (["bench", "env", "--rounds", "0"], "--rounds", "at least 1"),
+    (["bench", "learner", "--seconds", "0"], "--seconds", "positive"),
+    (["bench", "env", "--json-out", DIR], "--json-out", "is a folder"),
+    (["bench", "env", "--json-out", f"{FILE}/x.json"], "--json-out", "is a file"),
+    (["bench", "fast"], "{env,learner}", "env, learner"),
+]
+
+
+@pytest.fixture
+def no_work(monkeypatch):
+    """Replace every command's work function by one that fails the test if it is called."""
+
+    def forbidden(args):
+        raise AssertionError(f"the command ran with bad input: {args}")
+
+    for module_name, _, func_name, _ in COMMANDS.values():
+        monkeypatch.setattr(importlib.import_module(module_name), func_name, forbidden)
+
+
+@pytest.fixture
+def paths(tmp_path) -> dict[str, str]:
+    """The placeholders' paths: a regular file, an empty folder, nothing, an unwritable folder."""
+    (tmp_path / "file.txt").write_text("a file\n")
+    (tmp_path / "folder").mkdir()
+    locked = tmp_path / "locked"
+    locked.mkdir()
+    locked.chmod(0o555)
+    try:  # root writes anyway: then a folder of /proc, where nobody can make a file
+        (locked / "probe").touch()
+        (locked / "probe").unlink()
+        locked = Path("/proc")
+    except OSError:
+        pass
+    return {FILE: str(tmp_path / "file.txt"), DIR: str(tmp_path / "folder"), MISSING: str(tmp_path / "nowhere"),
+            UNWRITABLE: str(locked)}
+
+
+def _fill(argv: list[str], paths: dict[str, str]) -> list[str]:
+    out = []
+    for a in argv:
+        for key, value in paths.items():
+            a = a.replace(key, value)
+        out.append(a)
+    return out
+
+
+def _one_error_line(capsys, command: str) -> str:
+    captured = capsys.readouterr()
+    assert "Traceback" not in captured.err
+    lines = captured.err.strip().splitlines()
+    assert len(lines) == 1, captured.err
+    assert lines[0].startswith(f"sesac {command}: error: "), lines[0]
+    return lines[0]
+
+
+@pytest.mark.parametrize(("argv", "option", "says"), CASES, ids=[" ".join(c[0]) for c in CASES])
+def test_bad_input_is_one_line_and_exit_code_2(argv, option, says, no_work, paths, capsys):
+    if UNWRITABLE in " ".join(argv) and paths[UNWRITABLE] == "/proc" and not os.path.isdir("/proc"):
+        pytest.skip("no unwritable folder to test with")
+    assert main(_fill(argv, paths)) == 2
+    line = _one_error_line(capsys, argv[0])
+    assert option in line and says in line, line
+
+
+def test_an_earlier_evaluation_is_refused_before_any_work(tmp_path, no_work, capsys):
+    run = tmp_path / "run"
+    (run / "eval").mkdir(parents=True)
+    (run / "config.yaml").write_text("mission: pam\n")
+    (run / "policy.msgpack").write_bytes(b"\0")
+    (run / "eval" / "results.json").write_text("{}")
+    assert main(["evaluate", str(run)]) == 2
+    line = _one_error_line(capsys, "evaluate")
+    assert "earlier evaluation" in line and "--force" in line and "results.json" in line
+    assert (run / "eval" / "results.json").read_text() == "{}"
+    # Another --out is fine: the work function is reached (and here refuses to run).
+    with pytest.raises(AssertionError, match="ran with bad input"):
+        main(["evaluate", str(run), "--out", str(tmp_path / "eval2")])
+    with pytest.raises(AssertionError, match="ran with bad input"):
+        main(["evaluate", str(run), "--force"])
+
+
+def test_errors_of_the_work_itself_are_not_taken_for_input_errors(monkeypatch, tmp_path):
+    import sesac.training
+
+    def fails(cfg):
+        raise ValueError("a bug in the work, not in the input")
+
+    monkeypatch.setattr(sesac.training, "train_cli", fails)
+    with pytest.raises(ValueError, match="a bug in the work"):
+        main(["train", "--out", str(tmp_path / "run")])
+
+
+def test_help_is_not_an_error(no_work, capsys):
+    with pytest.raises(SystemExit) as exit_:
+        main(["train", "--help"])
+    assert exit_.value.code == 0 and "--tau" in capsys.readouterr().out
