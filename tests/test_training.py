@@ -158,9 +158,14 @@ def test_episode_rows_follow_the_interface(tmp_path):
     assert all(x["level"] == "19" and x["final_goal"] == "1" and x["crit_radius_km"] == "0.1" for x in r)
     assert all(x["crit_distance_km"] == "" and x["failure"] in ("", "ground", "timeout") for x in r)
     assert [int(x["env_steps"]) for x in r] == list(np.cumsum([int(x["steps"]) for x in r]))
+    # The diagnostics: empty before the first gradient step, then Q, entropy and the positive share.
+    trained = [x for x in r if x["loss_critic"] != ""]
+    assert trained and all(x["q_mean"] == x["policy_entropy"] == x["positive_share"] == "" for x in r if x not in trained)
+    assert all(np.isfinite(float(x["q_mean"])) and np.isfinite(float(x["policy_entropy"])) for x in trained)
+    assert all(float(x["positive_share"]) == (0.75 if int(x["positive_size"]) >= 16 else 0.0) for x in trained)
     ppo = cfg_for(tmp_path, "ppo", episodes=6, method="ppo")
     train(ppo, env=toy())
-    assert all(x["alpha"] == "" and x["loss_alpha"] == "" for x in rows(ppo.out))
+    assert all(x["alpha"] == "" and x["loss_alpha"] == "" and x["q_mean"] == "" for x in rows(ppo.out))
 
 
 def test_evaluate_writes_plot_and_acmi(tmp_path):
@@ -200,11 +205,13 @@ def test_summary_has_entire_and_final_goal_parts(tmp_path):
 def test_evaluate_command_parses_a_positional_run_dir(tmp_path):
     import tyro
 
-    from sesac.evaluation import EvaluateArgs, evaluate_cli
+    from sesac.evaluation import EvaluateArgs
+
+    from sesac.cli import main
 
     args = tyro.cli(EvaluateArgs, args=[str(tmp_path / "nothing"), "--episodes", "3"])
     assert args.run_dir == tmp_path / "nothing" and args.episodes == 3
-    assert evaluate_cli(args) == 2  # no policy.msgpack: a clear message, not a traceback
+    assert main(["evaluate", str(tmp_path / "nothing")]) == 2  # no run there: a clear message, not a traceback
 
 
 def test_trajectories_carry_attitude_when_the_env_gives_it(tmp_path):
@@ -263,3 +270,91 @@ def _spy_run_episode(run_episode, cleared):
         return row
 
     return wrapped
+
+
+def test_more_episodes_extend_a_finished_run(tmp_path, capsys):
+    full = cfg_for(tmp_path, "full", episodes=40)
+    train(full, env=toy())
+    short = cfg_for(tmp_path, "part", episodes=30)
+    assert train(short, env=toy())["episodes"] == 30
+    capsys.readouterr()
+    summary = train(cfg_for(tmp_path, "part", episodes=40), env=toy(), stop_after=2)
+    assert summary["finished"] is False and not (short.out / "summary.json").exists()
+    assert not (short.out / "policy.msgpack").exists()  # the 30-episode policy is not the run's any more
+    summary = train(cfg_for(tmp_path, "part", episodes=40), env=toy())
+    assert "resuming" in capsys.readouterr().err
+    assert summary["finished"] and summary["episodes"] == 40
+    assert rows(short.out) == rows(full.out)  # as if it had been asked for 40 from the start
+    assert (short.out / "policy.msgpack").read_bytes() == (full.out / "policy.msgpack").read_bytes()
+    assert yaml.safe_load((short.out / "config.yaml").read_text())["episodes"] == 40
+    assert json.loads((short.out / "summary.json").read_text())["episodes"] == 40
+    # Fewer episodes than the run has is still another configuration.
+    with pytest.raises(ConfigMismatchError, match="episodes: 40 in config.yaml, 30 now"):
+        train(short, env=toy())
+
+
+def _crashed_run(tmp_path) -> TrainConfig:
+    """A run with a checkpoint at episode 4 and 6 rows in episodes.csv."""
+    cfg = cfg_for(tmp_path, episodes=10)
+    with pytest.raises(RuntimeError, match="simulated crash"):
+        train(cfg, env=_CrashAt(6))
+    return cfg
+
+
+@pytest.mark.parametrize(
+    ("damage", "error", "match"),
+    [
+        (lambda out: (out / "config.yaml").unlink(), ConfigMismatchError, "checkpoint but no config.yaml"),
+        (lambda out: (out / "config.yaml").write_text("mission: [pam\n"), ConfigMismatchError, "cannot read"),
+        (lambda out: (out / "config.yaml").write_text("just text\n"), ConfigMismatchError, "not a configuration"),
+        (lambda out: (out / "episodes.csv").unlink(), CheckpointError, "checkpoint but no episodes.csv"),
+    ],
+    ids=["config.yaml missing", "config.yaml not YAML", "config.yaml not a mapping", "episodes.csv missing"],
+)
+def test_a_checkpoint_without_its_run_files_is_not_resumed(tmp_path, capsys, damage, error, match):
+    cfg = _crashed_run(tmp_path)
+    damage(cfg.out)
+    before = {p: p.read_bytes() for p in cfg.out.rglob("*") if p.is_file()}
+    with pytest.raises(error, match=match):
+        train(cfg, env=toy())
+    assert {p: p.read_bytes() for p in cfg.out.rglob("*") if p.is_file()} == before  # nothing changed
+    assert training.train_cli(cfg) == 2
+    assert match in capsys.readouterr().err
+
+
+def test_resume_says_where_it_starts(tmp_path, capsys):
+    cfg = _crashed_run(tmp_path)
+    capsys.readouterr()
+    train(cfg, env=toy(), stop_after=1)
+    err = capsys.readouterr().err
+    assert f"resuming {cfg.out} at episode 4 of 10 (checkpoint of 20" in err
+
+
+@pytest.mark.parametrize("curriculum", [True, False])
+def test_progress_bar_is_labelled_and_fits_80_columns(curriculum):
+    from rich.console import Console
+
+    progress, task = training._progress(True, 3000, 2999, success_score=490.0, curriculum=curriculum, wall_before=3600.0)
+    progress.update(task, score=-106.8, rate=0.37, level=19)
+    console = Console(width=80, record=True)
+    console.print(progress.get_renderable())
+    line = console.export_text()
+    assert len(line.splitlines()) == 1 and "…" not in line, line
+    assert "2999/3000" in line and "score -106.8" in line and "success(100, ≥490)  37%" in line
+    assert ("level 19" in line) == curriculum
+    assert "1:00:00" in line  # the elapsed clock goes on from the checkpoint's wall time
+
+
+def test_evaluate_never_overwrites_an_earlier_evaluation(tmp_path):
+    from sesac.evaluation import EvaluationExistsError
+
+    cfg = cfg_for(tmp_path, episodes=2)
+    train(cfg, env=toy())
+    evaluate(cfg.out, episodes=2, env=toy())
+    first = (cfg.out / "eval" / "results.json").read_text()
+    with pytest.raises(EvaluationExistsError, match="--force"):
+        evaluate(cfg.out, episodes=3, env=toy())
+    assert (cfg.out / "eval" / "results.json").read_text() == first
+    assert evaluate(cfg.out, episodes=3, env=toy(), force=True)["episodes"] == 3
+    assert json.loads((cfg.out / "eval" / "results.json").read_text())["episodes"] == 3
+    assert evaluate(cfg.out, episodes=1, env=toy(), out=tmp_path / "other")["episodes"] == 1

@@ -50,34 +50,34 @@ def _fill(n: int, rng: np.random.Generator):
 
 
 class _Ours:
+    """The learner's own training path: ``SACLearner.train(n)`` over a filled replay buffer."""
+
     def __init__(self, n_transitions: int, seed: int, encoder_channels: int) -> None:
+        import dataclasses
+
         import jax
 
-        from sesac.agents import sac
-        from sesac.agents.buffers import MixedSampler, ReplayBuffer
+        from sesac.agents.sac import SACLearner
+        from sesac.config import preset
 
-        self.jax, self.sac = jax, sac
-        self.nets = sac.make_nets(ACTION_DIM, hidden_sizes=HIDDEN, encoder_channels=encoder_channels)
-        self.state = sac.init_state(self.nets, jax.random.PRNGKey(seed), OBS_SHAPE)
-        self.key = jax.random.PRNGKey(seed + 1)
-        self.rng = np.random.default_rng(seed)
-        buf = ReplayBuffer(n_transitions + n_transitions // 100 + 10)
-        frames, actions, rewards = _fill(n_transitions, self.rng)
+        self.jax = jax
+        cfg = preset("sac")
+        cfg = dataclasses.replace(cfg, network=dataclasses.replace(cfg.network, hidden_sizes=HIDDEN,
+                                                                   encoder_channels=encoder_channels))
+        self.learner = SACLearner(cfg, OBS_SHAPE, ACTION_DIM, seed, learning_starts=0)
+        buf = self.learner.replay
+        frames, actions, rewards = _fill(n_transitions, np.random.default_rng(seed))
         for start in range(0, n_transitions, 200):
             stop = min(start + 200, n_transitions)
             buf.add_episode(frames[start], actions[start:stop], rewards[start:stop], np.arange(start, stop) == stop - 1,
                             frames[start + 1 : stop + 1])
-        self.sampler = MixedSampler(buf, None, BATCH)
-        self.acc = jax.numpy.zeros(len(sac.METRIC_NAMES))
+        self.learner.env_steps = n_transitions
         self.run(20)
 
     def run(self, n: int) -> None:
-        for _ in range(n):
-            batch = self.sampler.sample(self.rng)
-            self.state, self.key, self.acc = self.sac._update_and_split(
-                self.state, batch, self.key, self.acc, nets=self.nets, tune_alpha=True
-            )
-        self.jax.block_until_ready(self.state)
+        # As after an episode of n steps (Algorithm 1): n gradient steps in one call.
+        self.learner.train(n)
+        self.jax.block_until_ready(self.learner.state)
 
 
 class _SB3:

@@ -15,9 +15,11 @@ it are the same, bit for bit, as those of an uninterrupted run, because
   JAX key), curriculum and cool-down state and counter, taken at an episode boundary.
 
 ``episodes.csv`` is cut back to the checkpoint's episode count. A ``config.yaml`` that differs from
-the command's configuration is an error naming the fields; so is an unreadable checkpoint (nothing
-is deleted). Ctrl-C finishes the episode in progress, writes a checkpoint and exits (a second
-Ctrl-C aborts at once).
+the command's configuration is an error naming the fields; so is an unreadable checkpoint, and a
+checkpoint without a readable ``config.yaml`` or without ``episodes.csv`` (nothing is deleted).
+The one setting that may change is ``episodes``, upward: the run, finished or not, goes on from
+its last checkpoint (a finished run's is at its last episode) to the new count. Ctrl-C finishes
+the episode in progress, writes a checkpoint and exits (a second Ctrl-C aborts at once).
 
 Checkpoints are ``.npz`` files (arrays; parameters as flax msgpack bytes; plain values as JSON
 bytes), written to a temporary file and moved into place with ``os.replace``. Nothing is pickled.
@@ -35,6 +37,7 @@ import threading
 import time
 from collections import deque
 from collections.abc import Callable
+from datetime import datetime
 from pathlib import Path
 from typing import Any
 
@@ -71,6 +74,9 @@ CSV_COLUMNS = (
     "updates",
     "wall_time_s",
     "failure",
+    "q_mean",
+    "policy_entropy",
+    "positive_share",
 )
 """Columns of ``episodes.csv``, in order (docs/INTERFACES.md)."""
 
@@ -80,7 +86,7 @@ IGNORED_CONFIG_KEYS = ("out", "progress")
 
 
 class ConfigMismatchError(ValueError):
-    """The run folder was made with another configuration."""
+    """The run folder was made with another configuration, or its ``config.yaml`` cannot be read."""
 
 
 class CheckpointError(RuntimeError):
@@ -116,20 +122,85 @@ def _flatten(d: dict, prefix: str = "") -> dict[str, Any]:
     return out
 
 
-def check_config(run_dir: Path, cfg: TrainConfig) -> None:
-    """Raise :class:`ConfigMismatchError` naming every field where ``config.yaml`` differs."""
-    saved = yaml.safe_load((run_dir / "config.yaml").read_text())
-    old, new = _flatten(saved or {}), _flatten(config_dict(cfg))
+def read_saved_config(run_dir: Path) -> dict[str, Any]:
+    """``run_dir/config.yaml`` as a mapping; :class:`ConfigMismatchError` if it is not one."""
+    path = run_dir / "config.yaml"
+    try:
+        saved = yaml.safe_load(path.read_text())
+    except (OSError, UnicodeDecodeError, yaml.YAMLError) as e:
+        raise ConfigMismatchError(
+            f"cannot read {path} ({type(e).__name__}), so the run cannot be checked against this command; "
+            "nothing was changed. Restore the file, or use another --out."
+        ) from e
+    if not isinstance(saved, dict):
+        raise ConfigMismatchError(
+            f"{path} is not a configuration (YAML mapping), so the run cannot be checked against this command; "
+            "nothing was changed. Restore the file, or use another --out."
+        )
+    return saved
+
+
+def check_config(run_dir: Path, cfg: TrainConfig) -> dict[str, Any]:
+    """Raise :class:`ConfigMismatchError` naming every field where ``config.yaml`` differs.
+
+    ``episodes`` may grow (a larger value extends the run), not shrink. Returns the saved
+    configuration.
+    """
+    saved = read_saved_config(run_dir)
+    old, new = _flatten(saved), _flatten(config_dict(cfg))
+    ignored = set(IGNORED_CONFIG_KEYS)
+    if isinstance(old.get("episodes"), int) and cfg.episodes > old["episodes"]:
+        ignored.add("episodes")
     diffs = [
         f"{k}: {old.get(k, '<missing>')!r} in config.yaml, {new.get(k, '<missing>')!r} now"
         for k in sorted(set(old) | set(new))
-        if k not in IGNORED_CONFIG_KEYS and old.get(k) != new.get(k)
+        if k not in ignored and old.get(k) != new.get(k)
     ]
     if diffs:
         raise ConfigMismatchError(
             f"{run_dir} was made with another configuration; use another --out or the same settings:\n  "
             + "\n  ".join(diffs)
         )
+    return saved
+
+
+def _check_run_folder(run_dir: Path, ckpt_path: Path) -> None:
+    """A checkpoint is resumed only beside the config.yaml and episodes.csv it belongs to."""
+    if not ckpt_path.exists():
+        return
+    if not (run_dir / "config.yaml").is_file():
+        raise ConfigMismatchError(
+            f"{run_dir} has a checkpoint but no config.yaml, so it cannot be checked against this command; "
+            "nothing was changed. Restore config.yaml, or use another --out."
+        )
+    read_saved_config(run_dir)  # a clear error if it is not valid YAML
+    if not (run_dir / "episodes.csv").is_file():
+        raise CheckpointError(
+            f"{run_dir} has a checkpoint but no episodes.csv, so the episodes before it are lost; "
+            "nothing was changed. Restore episodes.csv, or use another --out."
+        )
+
+
+def _extend(run_dir: Path, ckpt_path: Path, saved: dict[str, Any], episodes: int) -> None:
+    """Record a larger ``episodes`` in config.yaml; a finished run is reopened at its last checkpoint.
+
+    The reopened run is unfinished again: its summary.json and policy.msgpack go (the policy would
+    otherwise be evaluated as the run's final one); the end of the run writes both anew.
+    """
+    summary = run_dir / "summary.json"
+    if summary.exists():
+        if not ckpt_path.exists():
+            raise CheckpointError(
+                f"cannot extend {run_dir} to {episodes} episodes: it has no {CHECKPOINT} to continue from"
+            )
+        # summary.json goes first: a config.yaml saying N episodes beside a summary of fewer
+        # would make the next call return that summary as if the run were done.
+        summary.unlink()
+        (run_dir / "policy.msgpack").unlink(missing_ok=True)
+    saved = dict(saved, episodes=episodes)
+    tmp = run_dir / "config.yaml.tmp"
+    tmp.write_text(yaml.safe_dump(saved, sort_keys=False))
+    os.replace(tmp, run_dir / "config.yaml")
 
 
 # ---- checkpoints --------------------------------------------------------------------------------
@@ -217,19 +288,42 @@ class _StopFlag:
             signal.signal(signal.SIGINT, self._previous)
 
 
-def _progress(enabled: bool, total: int, completed: int):
-    from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn, TimeRemainingColumn
+def _progress(enabled: bool, total: int, completed: int, *, success_score: float, curriculum: bool,
+              wall_before: float = 0.0):
+    """The progress bar of a run: labelled figures, in 80 columns; the clock counts the whole run.
 
+    ``wall_before`` is the wall time of the run before this call (a resumed run's checkpoint),
+    which the elapsed column adds to rich's clock of this call. ``level`` is shown only for a
+    method with a curriculum (for the others it never changes).
+    """
+    from datetime import timedelta
+
+    from rich.progress import BarColumn, MofNCompleteColumn, Progress, ProgressColumn, TextColumn, TimeRemainingColumn
+    from rich.table import Column
+    from rich.text import Text
+
+    class RunElapsedColumn(ProgressColumn):
+        """Elapsed wall time of the whole run: the task's field ``wall_before`` plus this call's."""
+
+        def render(self, task) -> Text:
+            seconds = int(task.fields.get("wall_before", 0.0) + (task.elapsed or 0.0))
+            return Text(str(timedelta(seconds=seconds)), style="progress.elapsed")
+
+    figures = f"score {{task.fields[score]:>6.1f}} success(100, ≥{success_score:g}) {{task.fields[rate]:>4.0%}}"
+    if curriculum:
+        figures += " level {task.fields[level]:>2}"
+    # The figures never wrap nor shrink; the bar takes what they leave of the line.
+    keep = dict(table_column=Column(no_wrap=True))
     progress = Progress(
-        TextColumn("[bold]{task.description}"),
-        BarColumn(),
-        MofNCompleteColumn(),
-        TextColumn("score {task.fields[score]:>8.1f}  success(100) {task.fields[rate]:>4.0%}  level {task.fields[level]}"),
-        TimeElapsedColumn(),
-        TimeRemainingColumn(),
+        BarColumn(bar_width=None),
+        MofNCompleteColumn(**keep),
+        TextColumn(figures, **keep),
+        RunElapsedColumn(**keep),
+        TimeRemainingColumn(**keep),
         disable=not enabled,
     )
-    task = progress.add_task("episodes", total=total, completed=completed, score=math.nan, rate=0.0, level=0)
+    task = progress.add_task("episodes", total=total, completed=completed, score=math.nan, rate=0.0, level=0,
+                             wall_before=wall_before)
     return progress, task
 
 
@@ -252,13 +346,20 @@ def train(
 
     run_dir = Path(cfg.out)
     agent_cfg = cfg.agent
-    if (run_dir / "config.yaml").exists():
-        check_config(run_dir, cfg)
-        if (run_dir / "summary.json").exists():
-            return json.loads((run_dir / "summary.json").read_text())
     ckpt_path = run_dir / CHECKPOINT
+    _check_run_folder(run_dir, ckpt_path)
+    if (run_dir / "config.yaml").exists():
+        saved = check_config(run_dir, cfg)
+        if cfg.episodes > saved["episodes"]:
+            _extend(run_dir, ckpt_path, saved, cfg.episodes)
+        elif (run_dir / "summary.json").exists():
+            return json.loads((run_dir / "summary.json").read_text())
     resume = ckpt_path.exists()
     arrays, meta = load_checkpoint(ckpt_path) if resume else ({}, {})
+    if resume:
+        written = datetime.fromtimestamp(ckpt_path.stat().st_mtime).astimezone().isoformat(timespec="seconds")
+        print(f"resuming {run_dir} at episode {meta.get('episode', '?')} of {cfg.episodes} (checkpoint of {written})",
+              file=sys.stderr)
 
     own_env = env is None
     if own_env:
@@ -320,7 +421,8 @@ def train(
     writer = SummaryWriter(str(run_dir / "tb"), purge_step=start)
     csv_file = open(run_dir / "episodes.csv", "a", newline="")
     rows = csv.writer(csv_file)
-    progress, task = _progress(cfg.progress, cfg.episodes, start)
+    progress, task = _progress(cfg.progress, cfg.episodes, start, success_score=agent_cfg.success_score,
+                               curriculum=agent_cfg.stepwise_curriculum, wall_before=wall_before)
     n_this_call = 0
     stopped = False
     try:
@@ -409,6 +511,9 @@ def _run_episode(env, learner, curriculum: StepwiseCurriculum, cfg: TrainConfig,
         "loss_critic": metrics.get("loss/critic"),
         "loss_actor": metrics.get("loss/actor"),
         "loss_alpha": metrics.get("loss/alpha") if learner.cfg.algorithm == "sac" else None,
+        "q_mean": metrics.get("q/mean"),
+        "policy_entropy": metrics.get("policy/entropy"),
+        "positive_share": metrics.get("batch/positive_share"),
         "failure": failure,
     }
     if traj is not None and traj[0][1] is not None:
@@ -469,6 +574,9 @@ def _log_tb(writer, row: dict, ep: int) -> None:
         "loss/critic": row["loss_critic"],
         "loss/actor": row["loss_actor"],
         "loss/alpha": row["loss_alpha"],
+        "q/mean": row["q_mean"],
+        "policy/entropy": row["policy_entropy"],
+        "batch/positive_share": row["positive_share"],
         "buffer/replay_size": row["replay_size"],
         "buffer/positive_size": row["positive_size"],
         "time/env_steps": row["env_steps"],

@@ -41,9 +41,7 @@ class TemporalEncoder(nn.Module):
         n_steps, n_features = obs.shape[-2], obs.shape[-1]
         kernel = self.param("kernel", _mean_kernel_init, (n_steps, self.channels))
         bias = self.param("bias", nn.initializers.zeros, (self.channels,))
-        # (..., T, F) x (T, C) -> (..., C, F), written as a product and a sum over the time axis:
-        # as a dot, XLA first transposes the whole batch to put T last, which cost more on this
-        # CPU than the rest of the encoder (docs/DESIGN.md, "Performance").
+        # (C, T) x (..., T, F) -> (..., C, F): a matrix product over the time axis.
         out = jnp.matmul(kernel.T, obs) + bias[:, None]
         return out.reshape(*obs.shape[:-2], self.channels * n_features)
 
