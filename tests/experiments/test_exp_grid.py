@@ -316,3 +316,17 @@ def test_ray_mode_without_ray_is_a_clear_error(tmp_path, monkeypatch):
     grid = parse_grid(_args(tmp_path, seeds="0"))
     with pytest.raises(GridError, match="needs Ray"):
         run_grid(grid, ray_address="local", run_fn=forbidden_run, log=_quiet)
+
+
+def test_tau_reaches_every_sac_run_and_not_ppo(tmp_path, monkeypatch):
+    import sesac.training
+    from sesac.experiments import grid as grid_mod
+
+    seen = {}
+    monkeypatch.setattr(sesac.training, "train", lambda cfg: seen.__setitem__(cfg.method, cfg.agent.sac.tau))
+    g = parse_grid(_args(tmp_path, methods="ppo,sac-pc,sesac", seeds="0", tau=5e-3))
+    for spec in g.runs:
+        grid_mod.train_run(spec)
+    assert seen == {"ppo": 1e-4, "sac-pc": 5e-3, "sesac": 5e-3}
+    with pytest.raises(GridError, match="--tau"):
+        parse_grid(_args(tmp_path, tau=0.0))

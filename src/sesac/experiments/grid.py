@@ -68,6 +68,8 @@ class CompareArgs:
     """Runs at once (default: os.cpu_count()); each worker is pinned to one thread."""
     ray_address: str | None = None
     """None: local process pool; "local": start a local Ray; otherwise a Ray address ("auto", "ray://host:10001")."""
+    tau: float | None = None
+    """Override: Polyak factor of every SAC-family run (unset: the paper's 1e-4; PPO has none)."""
 
     def validate(self) -> None:
         """Every check of :func:`parse_grid`, and a writable ``--out``; ``sesac compare`` runs them first."""
@@ -84,6 +86,7 @@ class RunSpec:
     seed: int
     episodes: int
     run_dir: Path
+    tau: float | None = None
 
     @property
     def name(self) -> str:
@@ -114,12 +117,13 @@ class Grid:
     seeds: tuple[int, ...]
     episodes: int
     out: Path
+    tau: float | None = None
 
     @property
     def runs(self) -> tuple[RunSpec, ...]:
         """Every run, seed-major: all methods' first seed come first, so a partial grid is balanced."""
         return tuple(
-            RunSpec(self.mission, m, s, self.episodes, run_dir(self.out, self.mission, m, s))
+            RunSpec(self.mission, m, s, self.episodes, run_dir(self.out, self.mission, m, s), self.tau)
             for s in self.seeds
             for m in self.methods
         )
@@ -171,8 +175,10 @@ def parse_grid(args: CompareArgs) -> Grid:
         raise GridError(f"--episodes must be at least 1, got {args.episodes}")
     if args.workers is not None and args.workers < 1:
         raise GridError(f"--workers must be at least 1, got {args.workers}")
+    if args.tau is not None and not 0.0 < args.tau <= 1.0:
+        raise GridError(f"--tau must be in (0, 1], got {args.tau}")
     # Absolute, so that a Ray worker (whose working directory is not ours) writes the same folder.
-    return Grid(mission, tuple(methods), tuple(seeds), args.episodes, Path(args.out).absolute())
+    return Grid(mission, tuple(methods), tuple(seeds), args.episodes, Path(args.out).absolute(), args.tau)
 
 
 def prepare_grid(grid: Grid) -> None:
@@ -209,6 +215,8 @@ def train_run(spec: RunSpec) -> None:
         seed=spec.seed,
         out=spec.run_dir,
         progress=False,
+        # PPO has no Polyak factor: its runs keep the preset's configuration.
+        tau=spec.tau if spec.method != "ppo" else None,
     )
     train(cfg)
 
