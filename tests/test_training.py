@@ -60,11 +60,14 @@ class _CrashAt(ToyReachEnv):
         return super().reset(**kw)
 
 
-@pytest.mark.parametrize(("method", "updates"), [("sesac", "episode"), ("sac", "step"), ("ppo", "episode")])
-def test_resume_equals_uninterrupted(tmp_path, method, updates):
-    full = cfg_for(tmp_path, "full", method=method, updates=updates)
+@pytest.mark.parametrize(
+    ("method", "updates", "extra"),
+    [("sesac", "episode", {}), ("sac", "step", {}), ("ppo", "episode", {}), ("sesac", "episode", {"relabel": True})],
+)
+def test_resume_equals_uninterrupted(tmp_path, method, updates, extra):
+    full = cfg_for(tmp_path, "full", method=method, updates=updates, **extra)
     train(full, env=toy())
-    part = cfg_for(tmp_path, "part", method=method, updates=updates)
+    part = cfg_for(tmp_path, "part", method=method, updates=updates, **extra)
     with pytest.raises(RuntimeError, match="simulated crash"):
         train(part, env=_CrashAt(6))  # checkpoint at 4, episodes.csv has 6 rows
     assert len(rows(tmp_path / "part")) == 6

@@ -103,6 +103,9 @@ class ToyReachEnv(gym.Env):
         self._window[-1] = self._frame()
         info = self._info()
         info.update({"reward/distance": r_dist, "reward/success": r_succ, "reward/failure": r_fail})
+        # PAM's relabel record (sesac.envs.rewards.PAM_RELABEL_FIELDS); a relabeling learner then
+        # sees PAM's unit distance reward, not distance_scale times it.
+        info["relabel"] = (d0, d1, d1, float(failure))
         if terminated or truncated:
             info["is_success"] = bool(success)
             info["failure"] = "ground" if (failure and not success) else ""

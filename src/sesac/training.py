@@ -478,6 +478,7 @@ def _run_episode(env, learner, curriculum: StepwiseCurriculum, cfg: TrainConfig,
     """Fly one episode, let the learner learn from it; the episodes.csv row (less wall time)."""
     level, criterion, final_goal = curriculum.level, curriculum.criterion, curriculum.is_final
     obs, info = env.reset(seed=episode_seed(cfg.seed, ep))
+    learner.set_criterion(criterion)
     learner.begin_episode(obs)
     save_traj = (cfg.trajectory_every > 0 and ep % cfg.trajectory_every == 0) or ep == cfg.episodes - 1
     traj = [_sample(info, 0.0)] if save_traj else None
@@ -485,7 +486,7 @@ def _run_episode(env, learner, curriculum: StepwiseCurriculum, cfg: TrainConfig,
     while True:
         action = learner.act(obs)
         next_obs, reward, terminated, truncated, info = env.step(to_env_action(action, low, high))
-        learner.observe(action, float(reward), bool(terminated), bool(truncated), next_obs)
+        learner.observe(action, float(reward), bool(terminated), bool(truncated), next_obs, info.get("relabel"))
         score += float(reward)
         steps += 1
         obs = next_obs
@@ -495,7 +496,7 @@ def _run_episode(env, learner, curriculum: StepwiseCurriculum, cfg: TrainConfig,
             break
     metrics = learner.end_episode(score, steps)
     if curriculum.on_episode_end(score):
-        learner.on_level_up()
+        learner.on_level_up(curriculum.criterion)
     is_success = bool(info.get("is_success", False))
     failure = info.get("failure", "") or ("timeout" if truncated and not is_success else "")
     row = {

@@ -42,6 +42,8 @@ class BufferArrays(NamedTuple):
     rewards: np.ndarray
     terminations: np.ndarray
     pos: np.ndarray
+    relabel: np.ndarray | None = None
+    """Per-slot records to judge a step again under another criterion (buffers made with relabel_dim)."""
 
 
 def gather_transitions(arrays: BufferArrays, slots, window: int, xp=np) -> Transitions:
@@ -73,7 +75,8 @@ class ReplayBuffer:
     episode at a time (``add_episode``). Transitions of the episode in progress can be sampled.
     """
 
-    def __init__(self, capacity: int, *, window: int = 15, frame_dim: int = 18, action_dim: int = 4) -> None:
+    def __init__(self, capacity: int, *, window: int = 15, frame_dim: int = 18, action_dim: int = 4,
+                 relabel_dim: int = 0) -> None:
         if capacity < 2:
             raise ValueError(f"capacity must be at least 2, got {capacity}")
         self.capacity = int(capacity)
@@ -86,6 +89,8 @@ class ReplayBuffer:
         self.terminations = np.zeros(capacity, np.bool_)
         self.pos = np.zeros(capacity, np.int32)  # step index of the slot within its episode
         self.valid = np.zeros(capacity, np.bool_)  # slot starts a stored transition
+        # What judging a step again under another criterion needs (rewards.PAM_RELABEL_FIELDS).
+        self.relabel = np.zeros((capacity, relabel_dim), np.float32) if relabel_dim else None
         self._head = 0  # next slot to write
         self._n_slots = 0
         self._n_transitions = 0
@@ -126,11 +131,16 @@ class ReplayBuffer:
         self._open = True
         self._write_frame(first_frame, 0)
 
-    def add(self, action: np.ndarray, reward: float, terminated: bool, next_frame: np.ndarray) -> None:
-        """Append one step: the action taken, its reward, and the next observation's newest frame."""
+    def add(self, action: np.ndarray, reward: float, terminated: bool, next_frame: np.ndarray, relabel=None) -> None:
+        """Append one step: the action taken, its reward, and the next observation's newest frame
+        (and, for a buffer with ``relabel_dim``, the step's relabel record)."""
         if not self._open:
             raise RuntimeError("add() before start_episode()")
         slot = (self._head - 1) % self.capacity
+        if self.relabel is not None:
+            if relabel is None:
+                raise ValueError("this buffer relabels: add() needs the step's relabel record (info['relabel'])")
+            self.relabel[slot] = relabel
         self.actions[slot] = action
         self.rewards[slot] = reward
         self.terminations[slot] = terminated
@@ -150,14 +160,32 @@ class ReplayBuffer:
         rewards: np.ndarray,
         terminations: np.ndarray,
         next_frames: np.ndarray,
+        relabels=None,
     ) -> None:
-        """Append one finished episode (T actions, rewards, terminations and next frames)."""
+        """Append one finished episode (T actions, rewards, terminations, next frames and, for a
+        buffer with ``relabel_dim``, relabel records)."""
         if len(actions) + 1 > self.capacity:
             raise ValueError(f"an episode of {len(actions)} steps does not fit a buffer of {self.capacity} slots")
         self.start_episode(first_frame)
-        for a, r, d, f in zip(actions, rewards, terminations, next_frames):
-            self.add(a, float(r), bool(d), f)
+        records = relabels if relabels is not None else [None] * len(actions)
+        for a, r, d, f, x in zip(actions, rewards, terminations, next_frames, records):
+            self.add(a, float(r), bool(d), f, x)
         self.end_episode()
+
+    def episodes_transition_slots(self) -> list[np.ndarray]:
+        """The slots of each stored episode's (still valid) transitions, oldest episode first."""
+        out = []
+        for start, n in self._episodes:
+            slots = (start + np.arange(n)) % self.capacity
+            out.append(slots[self.valid[slots]])
+        return out
+
+    def invalidate(self, slots: np.ndarray) -> None:
+        """Never sample these transitions again (their slots are reused when their episode is evicted)."""
+        slots = np.asarray(slots, np.int64)
+        self._n_transitions -= int(self.valid[slots].sum())
+        self.valid[slots] = False
+        self._valid_idx = None
 
     def _write_frame(self, frame: np.ndarray, pos: int) -> None:
         if self._n_slots == self.capacity:
@@ -199,7 +227,7 @@ class ReplayBuffer:
 
     def arrays(self) -> "BufferArrays":
         """The arrays that :func:`gather_transitions` reads (views, not copies)."""
-        return BufferArrays(self.frames, self.actions, self.rewards, self.terminations, self.pos)
+        return BufferArrays(self.frames, self.actions, self.rewards, self.terminations, self.pos, self.relabel)
 
     # ---- checkpoint --------------------------------------------------------------------------
     def state_dict(self) -> dict[str, np.ndarray]:
@@ -212,6 +240,7 @@ class ReplayBuffer:
             "terminations": self.terminations,
             "pos": self.pos,
             "valid": self.valid,
+            **({"relabel": self.relabel} if self.relabel is not None else {}),
             "episodes": episodes,
             "counters": np.array([self.capacity, self._head, self._n_slots, self._n_transitions, int(self._open)]),
         }
@@ -223,6 +252,10 @@ class ReplayBuffer:
             raise ValueError(f"checkpoint buffer capacity {capacity} != configured {self.capacity}")
         for name in ("frames", "actions", "rewards", "terminations", "pos", "valid"):
             getattr(self, name)[...] = state[name]
+        if self.relabel is not None:
+            if "relabel" not in state:
+                raise ValueError("the checkpoint's buffer has no relabel records, and this run relabels")
+            self.relabel[...] = state["relabel"]
         self._head, self._n_slots, self._n_transitions, self._open = head, n_slots, n_transitions, bool(is_open)
         self._episodes = deque([int(s), int(n)] for s, n in np.asarray(state["episodes"]).reshape(-1, 2))
         self._valid_idx = None
@@ -237,6 +270,7 @@ class EpisodeBuffer:
         self.rewards: list[float] = []
         self.terminations: list[bool] = []
         self.next_frames: list[np.ndarray] = []
+        self.relabels: list | None = None
 
     def __len__(self) -> int:
         return len(self.actions)
@@ -246,18 +280,22 @@ class EpisodeBuffer:
         self.__init__()
         self.first_frame = np.array(first_frame, np.float32)
 
-    def add(self, action: np.ndarray, reward: float, terminated: bool, next_frame: np.ndarray) -> None:
-        """Append one step."""
+    def add(self, action: np.ndarray, reward: float, terminated: bool, next_frame: np.ndarray, relabel=None) -> None:
+        """Append one step (and its relabel record, if any)."""
         self.actions.append(np.array(action, np.float32))
         self.rewards.append(float(reward))
         self.terminations.append(bool(terminated))
         self.next_frames.append(np.array(next_frame, np.float32))
+        if relabel is not None:
+            if self.relabels is None:
+                self.relabels = []
+            self.relabels.append(relabel)
 
     def flush_to(self, buffer: ReplayBuffer) -> None:
         """Append the episode to ``buffer`` (the positive buffer, after a successful episode)."""
         if self.first_frame is None or not self.actions:
             return
-        buffer.add_episode(self.first_frame, self.actions, self.rewards, self.terminations, self.next_frames)
+        buffer.add_episode(self.first_frame, self.actions, self.rewards, self.terminations, self.next_frames, self.relabels)
 
 
 class MixedSampler:

@@ -174,8 +174,9 @@ class PPOLearner:
     def begin_episode(self, obs: np.ndarray) -> None:
         """Nothing to do: rollouts store whole windows."""
 
-    def observe(self, action, reward: float, terminated: bool, truncated: bool, next_obs: np.ndarray) -> None:
-        """Store the step of the last :meth:`act`."""
+    def observe(self, action, reward: float, terminated: bool, truncated: bool, next_obs: np.ndarray,
+                relabel=None) -> None:
+        """Store the step of the last :meth:`act` (``relabel`` is for the SAC learner; ignored)."""
         obs, u, log_prob, value = self._last
         r = self.rollout
         r["obs"].append(np.asarray(obs, np.float32))
@@ -187,7 +188,10 @@ class PPOLearner:
         r["bootstrap"].append(float(_value(self.nets, self.state.params, next_obs)) if truncated and not terminated else 0.0)
         self.env_steps += 1
 
-    def on_level_up(self) -> None:
+    def set_criterion(self, criterion) -> None:
+        """PPO learns from its rollouts' rewards as flown: the criterion is not its concern."""
+
+    def on_level_up(self, criterion=None) -> None:
         """PPO keeps no buffer across rollouts: nothing to do when the criterion tightens."""
 
     def end_episode(self, score: float, n_steps: int) -> dict[str, float]:

@@ -29,6 +29,7 @@ from sesac.agents.buffers import BufferArrays, EpisodeBuffer, MixedSampler, Repl
 from sesac.agents.checkpointing import core_checkpoint, core_restore
 from sesac.agents.networks import Actor, TwinCritic, tanh_gaussian_sample
 from sesac.curriculum import EpisodeHook
+from sesac.envs.rewards import PAM_RELABEL_FIELDS, pam_relabel
 
 
 class SACNets(NamedTuple):
@@ -209,16 +210,23 @@ MAX_STEPS_PER_CALL = 1024
 @partial(jax.jit, static_argnames=("nets", "window"), donate_argnames=("state", "metric_sum"))
 def _update_loop(state: SACState, key: jax.Array, metric_sum: jax.Array, n: jax.Array, tune_alpha: jax.Array,
                  replay: BufferArrays, positive: BufferArrays | None, replay_slots: jax.Array,
-                 positive_slots: jax.Array, *, nets: SACNets, window: int):
+                 positive_slots: jax.Array, radius_km: jax.Array, *, nets: SACNets, window: int):
     # The first n rows of the slot arrays, one gradient step each, in one call: each batch is
     # gathered from the buffers' arrays inside the call, then the step is _update_and_split's.
     # n and tune_alpha are traced, so one compiled loop serves every episode length and both
     # sides of the cool-down (docs/DESIGN.md, "Performance").
+    def gather(arrays: BufferArrays, slots):
+        batch = gather_transitions(arrays, slots, window, jnp)
+        if arrays.relabel is None:
+            return batch
+        rewards, terminated = pam_relabel(arrays.relabel[slots], radius_km, jnp)
+        return batch._replace(rewards=rewards, terminations=terminated.astype(jnp.float32))
+
     def step(i, carry):
         state, key, metric_sum = carry
-        batch = gather_transitions(replay, replay_slots[i], window, jnp)
+        batch = gather(replay, replay_slots[i])
         if positive is not None:
-            pos = gather_transitions(positive, positive_slots[i], window, jnp)
+            pos = gather(positive, positive_slots[i])
             batch = Transitions(*(jnp.concatenate([p, r]) for p, r in zip(pos, batch)))
         key, sub = jax.random.split(key)
         state, metrics = _update(state, batch, sub, nets=nets, tune_alpha=tune_alpha)
@@ -326,12 +334,11 @@ class SACLearner:
         self.state = init_state(self.nets, init_key, tuple(obs_shape), sac_cfg.init_alpha)
         self.rng = np.random.default_rng(np.random.SeedSequence([seed, 0x5AC]))
         window, frame_dim = obs_shape
-        self.replay = ReplayBuffer(sac_cfg.replay_capacity, window=window, frame_dim=frame_dim, action_dim=action_dim)
-        self.positive = (
-            ReplayBuffer(sac_cfg.positive_capacity, window=window, frame_dim=frame_dim, action_dim=action_dim)
-            if agent_cfg.positive_buffer
-            else None
-        )
+        shape = dict(window=window, frame_dim=frame_dim, action_dim=action_dim,
+                     relabel_dim=len(PAM_RELABEL_FIELDS) if sac_cfg.relabel else 0)
+        self.replay = ReplayBuffer(sac_cfg.replay_capacity, **shape)
+        self.positive = ReplayBuffer(sac_cfg.positive_capacity, **shape) if agent_cfg.positive_buffer else None
+        self.radius_km: float | None = None  # the criterion in force, for relabeling
         self.episode = EpisodeBuffer()
         self.sampler = MixedSampler(self.replay, self.positive, sac_cfg.batch_size, sac_cfg.positive_ratio)
         self.cool_down = CoolDownAlpha(
@@ -372,11 +379,16 @@ class SACLearner:
         if self.positive is not None:
             self.episode.start(obs[-1])
 
-    def observe(self, action: np.ndarray, reward: float, terminated: bool, truncated: bool, next_obs: np.ndarray) -> None:
-        """Store one step (Algorithm 1 lines 11-12) and, in step mode, take a gradient step."""
-        self.replay.add(action, reward, terminated, next_obs[-1])
+    def observe(self, action: np.ndarray, reward: float, terminated: bool, truncated: bool, next_obs: np.ndarray,
+                relabel=None) -> None:
+        """Store one step (Algorithm 1 lines 11-12) and, in step mode, take a gradient step.
+
+        ``relabel``: the step's ``info["relabel"]`` record, which a relabeling learner needs."""
+        if not self.cfg.sac.relabel:
+            relabel = None
+        self.replay.add(action, reward, terminated, next_obs[-1], relabel)
         if self.positive is not None:
-            self.episode.add(action, reward, terminated, next_obs[-1])
+            self.episode.add(action, reward, terminated, next_obs[-1], relabel)
         self.env_steps += 1
         if self.updates == "step":
             self.train(1)
@@ -392,10 +404,38 @@ class SACLearner:
             self.train(n_steps)
         return self._drain_metrics()
 
-    def on_level_up(self) -> None:
-        """The curriculum has tightened the criterion: optionally forget the easier successes."""
+    def set_criterion(self, criterion) -> None:
+        """The success criterion in force (the training loop calls it before every episode)."""
+        if self.cfg.sac.relabel:
+            radius = getattr(criterion, "radius_km", None)
+            if radius is None:
+                raise ValueError(f"relabeling needs a PAM criterion (a radius), got {criterion!r}")
+            self.radius_km = float(radius)
+
+    def on_level_up(self, criterion=None) -> None:
+        """The curriculum has tightened the criterion: optionally forget the easier successes.
+
+        With relabeling, the positive buffer keeps only the episodes whose score, judged again
+        under the new criterion, still reaches R_s."""
+        if criterion is not None:
+            self.set_criterion(criterion)
         if self.positive is not None and self.cfg.sac.positive_reset_on_level_up:
             self.positive.clear()
+        elif self.positive is not None and self.cfg.sac.relabel:
+            self.rejudge_positive()
+
+    def rejudge_positive(self) -> int:
+        """Drop the positive episodes that fall below R_s under the criterion in force; how many."""
+        dropped = 0
+        for slots in self.positive.episodes_transition_slots():
+            if len(slots) == 0:
+                continue
+            rewards, terminated = pam_relabel(self.positive.relabel[slots].astype(np.float64), self.radius_km)
+            end = int(np.argmax(terminated)) if terminated.any() else len(slots) - 1
+            if rewards[: end + 1].sum() < self.cfg.success_score:
+                self.positive.invalidate(slots)
+                dropped += 1
+        return dropped
 
     # ---- learning ----------------------------------------------------------------------------
     def train(self, n: int) -> None:
@@ -409,16 +449,25 @@ class SACLearner:
         if self.env_steps < self.learning_starts or len(self.replay) == 0 or n <= 0:
             return
         tune = not self.cool_down.frozen
+        relabel = self.cfg.sac.relabel
+        if relabel and self.radius_km is None:
+            raise RuntimeError("a relabeling learner needs set_criterion() before it trains")
         if n == 1:
-            batch = self.sampler.sample(self.rng)
+            pos, rep = self.sampler.sample_slots(self.rng)
+            batch = self.sampler.gather(pos, rep)
+            if relabel:  # positive slots first, as the batch
+                records = [buf.relabel[s] for buf, s in ((self.positive, pos), (self.replay, rep)) if len(s)]
+                rewards, terminated = pam_relabel(np.concatenate(records), np.float32(self.radius_km))
+                batch = batch._replace(rewards=rewards.astype(np.float32), terminations=terminated.astype(np.float32))
             self.state, self.key, self._metric_sum = _update_and_split(
                 self.state, batch, self.key, self._metric_sum, nets=self.nets, tune_alpha=tune
             )
         else:
             n_pos = self.sampler.n_positive
             # Device copies once per call: the buffers change only between calls.
-            replay = BufferArrays(*(jnp.array(a) for a in self.replay.arrays()))
-            positive = BufferArrays(*(jnp.array(a) for a in self.positive.arrays())) if n_pos else None
+            replay = BufferArrays(*(None if a is None else jnp.array(a) for a in self.replay.arrays()))
+            positive = BufferArrays(*(None if a is None else jnp.array(a) for a in self.positive.arrays())) if n_pos else None
+            radius = np.float32(self.radius_km if relabel else 0.0)
             for start in range(0, n, MAX_STEPS_PER_CALL):
                 k = min(MAX_STEPS_PER_CALL, n - start)
                 pos_slots = np.zeros((MAX_STEPS_PER_CALL, n_pos), np.int32)
@@ -427,7 +476,7 @@ class SACLearner:
                     pos_slots[i], rep_slots[i] = self.sampler.sample_slots(self.rng)
                 self.state, self.key, self._metric_sum = _update_loop(
                     self.state, self.key, self._metric_sum, np.int32(k), np.bool_(tune), replay, positive,
-                    rep_slots, pos_slots, nets=self.nets, window=self.replay.window,
+                    rep_slots, pos_slots, radius, nets=self.nets, window=self.replay.window,
                 )
         self._n_pending += n
         self._n_positive_drawn += n * self.sampler.n_positive

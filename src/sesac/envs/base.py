@@ -72,6 +72,12 @@ class FlightEnv(gym.Env):
     def _mission_reset(self) -> None:
         """Clear per-episode mission state."""
 
+    def _relabel_record(self, previous: RelativeGeometry, geometry: RelativeGeometry, fails: bool, diverged: bool):
+        """What the learner needs to judge this step again under another criterion, or None.
+
+        ``fails``: the step fails (ground, overshoot, divergence) unless it is a success."""
+        return None
+
     def _mission_step(
         self, previous: RelativeGeometry, geometry: RelativeGeometry, previous_pos: tuple, state: AircraftState
     ) -> tuple[dict[str, float], bool, str]:
@@ -123,14 +129,20 @@ class FlightEnv(gym.Env):
             state, geometry = previous_state, previous_geometry
             obs = self._window.push(self._window.newest.tolist())
             success, failure = False, "diverged"
+            would_fail = failure
         else:
             state = self.sim.state()
             geometry = self._relative(state, self._time_s)
             terms, success, failure = self._mission_step(
                 previous_geometry, geometry, previous_state.position_enu_m, state
             )
+            # Judged even at a success, for the learner that judges the step again under another
+            # criterion (info["relabel"]).
+            would_fail = failure or failure_reason(
+                state.position_enu_m[2] / 1000.0, geometry.aa_rad, self.config.altitude_floor_km
+            )
             if not success and not failure:
-                failure = failure_reason(state.position_enu_m[2] / 1000.0, geometry.aa_rad, self.config.altitude_floor_km)
+                failure = would_fail
                 if failure:
                     terms["failure"] = FAILURE_REWARD
             obs = self._window.push(frame(state, geometry))
@@ -142,6 +154,9 @@ class FlightEnv(gym.Env):
         info = self._info(state, geometry)
         for name, value in terms.items():
             info["reward/" + name] = value
+        record = self._relabel_record(previous_geometry, geometry, bool(would_fail), diverged)
+        if record is not None:
+            info["relabel"] = record
         if terminated or truncated:
             info["is_success"] = success
             info["failure"] = failure if failure else ("timeout" if truncated else "")

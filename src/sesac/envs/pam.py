@@ -31,6 +31,9 @@ class PrecisionApproachEnv(FlightEnv):
     - ``success``: +500 when the closest approach along the step is inside the criterion's radius.
     - ``failure``: −100 below 0.1 km altitude, when AA > 90° (overshoot), or when the simulation diverges.
 
+    ``info["relabel"]`` holds what judging the step under another radius needs
+    (:data:`sesac.envs.rewards.PAM_RELABEL_FIELDS`; :func:`sesac.envs.rewards.pam_relabel`).
+
     ## Episode end
     Terminated on success or failure; truncated at ``max_time_s`` (120 s: 600 steps at 5 Hz).
     ``info["is_success"]`` and ``info["failure"]`` are set at the end.
@@ -53,10 +56,16 @@ class PrecisionApproachEnv(FlightEnv):
         d = self.config.target_distance_km * 1000.0
         return FixedTarget((d * math.sin(heading), d * math.cos(heading), self._target_alt_m))
 
+    def _relabel_record(self, previous: RelativeGeometry, geometry: RelativeGeometry, fails: bool, diverged: bool):
+        """The step's :data:`~sesac.envs.rewards.PAM_RELABEL_FIELDS` (a diverged step can never succeed)."""
+        closest = math.inf if diverged else self._closest_km
+        return (previous.distance_km, geometry.distance_km, closest, float(fails))
+
     def _mission_step(
         self, previous: RelativeGeometry, geometry: RelativeGeometry, previous_pos: tuple, state: AircraftState
     ) -> tuple[dict[str, float], bool, str]:
         closest_km = segment_closest_distance(previous_pos, state.position_enu_m, self.target.position_enu_m) / 1000.0
+        self._closest_km = closest_km
         success = pam_success(closest_km, self._criterion)
         reached_km = closest_km if success else geometry.distance_km
         terms = {

@@ -4,6 +4,8 @@ from __future__ import annotations
 
 import math
 
+import numpy as np
+
 from sesac.envs.criteria import MtcmCriterion, PamCriterion
 from sesac.sim.geometry import wrap_angle
 
@@ -48,3 +50,26 @@ def in_chase_cone(distance_km: float, aa_rad: float, hca_rad: float, criterion: 
     """MTCM's per-step test: D < d, AA < a and HCA < a."""
     limit = math.radians(criterion.angle_deg)
     return distance_km < criterion.distance_km and aa_rad < limit and hca_rad < limit
+
+
+PAM_RELABEL_FIELDS = ("previous_distance_km", "distance_km", "closest_km", "fails")
+"""What a PAM step records so that its success can be judged again under another radius
+(``info["relabel"]``, in this order): the distance before and after the step, the closest
+approach along it (infinite for a diverged step), and 1.0 when the step fails (ground,
+overshoot or divergence) unless it is a success."""
+
+
+def pam_relabel(record, radius_km, xp=np):
+    """(reward, terminated) of PAM steps under the radius ``radius_km``, from their records.
+
+    ``record[..., k]`` is field k of :data:`PAM_RELABEL_FIELDS`; ``xp`` is ``numpy`` or
+    ``jax.numpy``. The same rule as the
+    environment: a success (closest approach inside the sphere) earns +500 and the distance up to
+    the closest approach and ends the episode; otherwise the distance reward, and −100 with the
+    end of the episode if the step fails.
+    """
+    prev, dist, closest, fails = (record[..., k] for k in range(4))
+    success = closest < radius_km
+    fail = (fails > 0.5) & ~success
+    reward = xp.where(success, prev - closest + PAM_SUCCESS_REWARD, prev - dist + xp.where(fail, FAILURE_REWARD, 0.0))
+    return reward, success | fail

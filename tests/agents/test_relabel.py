@@ -1,0 +1,90 @@
+"""Criterion relabeling (PAM): stored steps judged again under the criterion in force."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from sesac.agents.sac import SACLearner
+from sesac.config import TrainConfig, preset
+from sesac.envs.criteria import PamCriterion
+from sesac.envs.rewards import pam_relabel
+
+# previous_distance_km, distance_km, closest_km, fails
+APPROACH = [5.0, 4.0, 4.0, 0.0]  # an ordinary step: 1 km closer
+SUCCESS_AT_2KM = [2.3, 1.9, 1.9, 0.0]  # inside 2.0 km, far outside 0.1 km
+THROUGH_AT_50M = [0.4, 0.3, 0.05, 1.0]  # passes 50 m from the target and ends beyond it (overshoot)
+
+
+def test_a_2km_success_is_not_terminal_under_0_1km_and_keeps_only_its_distance_reward():
+    r2, t2 = pam_relabel(np.array(SUCCESS_AT_2KM), 2.0)
+    assert (float(r2), bool(t2)) == (pytest.approx(2.3 - 1.9 + 500.0), True)
+    r01, t01 = pam_relabel(np.array(SUCCESS_AT_2KM), 0.1)
+    assert (float(r01), bool(t01)) == (pytest.approx(2.3 - 1.9), False)
+
+
+def test_a_success_under_a_new_criterion_becomes_terminal():
+    r, t = pam_relabel(np.array(APPROACH), 5.0)  # a looser criterion than the step was flown under
+    assert (float(r), bool(t)) == (pytest.approx(1.0 + 500.0), True)
+    r, t = pam_relabel(np.array(APPROACH), 0.1)
+    assert (float(r), bool(t)) == (pytest.approx(1.0), False)
+
+
+def test_a_step_that_fails_unless_it_succeeds():
+    r, t = pam_relabel(np.array(THROUGH_AT_50M), 0.1)  # success: up to the closest approach, +500
+    assert (float(r), bool(t)) == (pytest.approx(0.4 - 0.05 + 500.0), True)
+    r, t = pam_relabel(np.array(THROUGH_AT_50M), 0.01)  # missed: the overshoot fails it
+    assert (float(r), bool(t)) == (pytest.approx(0.4 - 0.3 - 100.0), True)
+
+
+def _learner(**sac) -> SACLearner:
+    cfg = preset("sesac")
+    import dataclasses
+
+    cfg = dataclasses.replace(cfg, sac=dataclasses.replace(cfg.sac, batch_size=8, relabel=True, **sac))
+    learner = SACLearner(cfg, (15, 18), 4, seed=0, learning_starts=0)
+    learner.set_criterion(PamCriterion(radius_km=2.0))
+    return learner
+
+
+def _fly(learner: SACLearner, records) -> None:
+    learner.begin_episode(np.zeros((15, 18), np.float32))
+    score = 0.0
+    for i, rec in enumerate(records):
+        reward, terminated = pam_relabel(np.array(rec), learner.radius_km)
+        score += float(reward)
+        learner.observe(np.zeros(4, np.float32), float(reward), bool(terminated), False,
+                        np.full((15, 18), i, np.float32), rec)
+    learner.end_episode(score, len(records))
+
+
+def test_the_positive_buffer_is_judged_again_at_each_level_up():
+    learner = _learner()
+    _fly(learner, [APPROACH] * 5 + [SUCCESS_AT_2KM])  # a success at 2.0 km only
+    _fly(learner, [APPROACH] * 5 + [THROUGH_AT_50M])  # a success at 2.0 km and at 0.1 km
+    assert learner.positive.n_episodes == 2 and len(learner.positive) == 12
+    learner.on_level_up(PamCriterion(radius_km=0.1))
+    assert learner.radius_km == 0.1
+    assert len(learner.positive) == 6  # the 2 km success is gone, the 50 m pass stays
+    assert learner.rejudge_positive() == 0
+
+
+def test_batches_carry_the_rewards_of_the_criterion_in_force():
+    learner = _learner()
+    _fly(learner, [SUCCESS_AT_2KM] * 3)
+    learner.set_criterion(PamCriterion(radius_km=0.1))
+    before = learner.n_updates
+    learner.train(3)  # the loop path relabels inside the jitted call
+    learner.train(1)  # the single path relabels in numpy
+    assert learner.n_updates == before + 4
+    pos, rep = learner.sampler.sample_slots(np.random.default_rng(0))
+    rewards, terminated = pam_relabel(learner.replay.relabel[rep], np.float32(0.1))
+    assert np.allclose(rewards, 0.4) and not terminated.any()
+
+
+def test_relabel_is_a_pam_option_of_the_sac_family():
+    assert TrainConfig(mission="pam", method="sesac", relabel=True).agent.sac.relabel
+    with pytest.raises(ValueError, match="--relabel"):
+        TrainConfig(mission="mtcm", method="sesac", relabel=True)
+    with pytest.raises(ValueError, match="--relabel"):
+        TrainConfig(mission="pam", method="ppo", relabel=True)
