@@ -361,3 +361,41 @@ def test_evaluate_never_overwrites_an_earlier_evaluation(tmp_path):
     assert evaluate(cfg.out, episodes=3, env=toy(), force=True)["episodes"] == 3
     assert json.loads((cfg.out / "eval" / "results.json").read_text())["episodes"] == 3
     assert evaluate(cfg.out, episodes=1, env=toy(), out=tmp_path / "other")["episodes"] == 1
+
+
+def test_non_finite_losses_stop_the_run_cleanly_at_its_last_checkpoint(tmp_path, capsys, monkeypatch):
+    import sesac.training as training
+
+    cfg = cfg_for(tmp_path, method="sac", episodes=12, critic_lr=1e12, actor_lr=1e12, checkpoint_every=1)
+    monkeypatch.setattr(training, "make_env", lambda c: toy())
+    assert training.train_cli(cfg) == 3
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "became non-finite" in err[0], err
+    _, meta = training.load_checkpoint(tmp_path / "run" / "checkpoints" / "latest.npz")  # intact and readable
+    assert f"the last checkpoint ({meta['episode']} episodes) is intact" in err[0], err
+    assert meta["episode"] >= 1
+
+
+def test_a_full_disk_stops_the_run_with_one_line_and_the_checkpoint_intact(tmp_path, capsys, monkeypatch):
+    import errno
+
+    import sesac.training as training
+
+    real = training.save_checkpoint
+    calls = []
+
+    def full_disk(path, arrays, meta):
+        calls.append(meta["episode"])
+        if len(calls) > 1:
+            raise OSError(errno.ENOSPC, "No space left on device", str(path))
+        real(path, arrays, meta)
+
+    monkeypatch.setattr(training, "save_checkpoint", full_disk)
+    monkeypatch.setattr(training, "make_env", lambda c: toy())
+    cfg = cfg_for(tmp_path, method="sac", episodes=10)
+    assert training.train_cli(cfg) == 4
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "No space left on device" in err[0] and "last checkpoint (4 episodes) is intact" in err[0]
+    monkeypatch.setattr(training, "save_checkpoint", real)
+    assert training.train_cli(cfg) == 0  # the cause is gone: it resumes and finishes
+    assert len(rows(tmp_path / "run")) == 10

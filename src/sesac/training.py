@@ -49,7 +49,10 @@ from sesac.agents.networks import to_env_action
 from sesac.config import TrainConfig, to_dict
 from sesac.curriculum import Schedule, StepwiseCurriculum
 
-__all__ = ["TrainConfig", "train", "train_cli", "episode_seed", "CSV_COLUMNS", "ConfigMismatchError", "CheckpointError"]
+__all__ = [
+    "TrainConfig", "train", "train_cli", "episode_seed", "CSV_COLUMNS", "ConfigMismatchError", "CheckpointError",
+    "NonFiniteError", "RunWriteError",
+]
 
 CSV_COLUMNS = (
     "episode",
@@ -87,6 +90,14 @@ IGNORED_CONFIG_KEYS = ("out", "progress")
 
 class ConfigMismatchError(ValueError):
     """The run folder was made with another configuration, or its ``config.yaml`` cannot be read."""
+
+
+class NonFiniteError(FloatingPointError):
+    """The learner's losses or actions stopped being finite; the run stopped at its last checkpoint."""
+
+
+class RunWriteError(OSError):
+    """The run folder could not be written (a full disk, a read-only folder); the run stopped."""
 
 
 class CheckpointError(RuntimeError):
@@ -425,6 +436,12 @@ def train(
                                curriculum=agent_cfg.stepwise_curriculum, wall_before=wall_before)
     n_this_call = 0
     stopped = False
+    last_checkpoint = start  # episodes the newest checkpoint on disk holds (0: none yet)
+
+    def stopped_here(ep: int) -> str:
+        kept = f"the last checkpoint ({last_checkpoint} episodes) is intact" if last_checkpoint else "no checkpoint yet"
+        return f"stopped at episode {ep}; {kept}"
+
     try:
         with _StopFlag() as stop, progress:
             for ep in range(start, cfg.episodes):
@@ -440,9 +457,17 @@ def train(
                 interrupted = stop.requested or (stop_after is not None and n_this_call >= stop_after)
                 if done % cfg.checkpoint_every == 0 or done == cfg.episodes or interrupted:
                     checkpoint(done)
+                    last_checkpoint = done
                 if interrupted and done < cfg.episodes:
                     stopped = True
                     break
+    except NonFiniteError as e:
+        raise NonFiniteError(f"{e}; {stopped_here(ep)}. Lower the learning rates, or resume to retry") from None
+    except OSError as e:
+        raise RunWriteError(
+            f"cannot write the run folder {run_dir}: {e.strerror or e} ({e.filename or 'a file in it'}); "
+            f"{stopped_here(ep)}. Free the space or fix the permissions, then run the same command to resume"
+        ) from e
     finally:
         csv_file.close()
         writer.close()
@@ -485,6 +510,8 @@ def _run_episode(env, learner, curriculum: StepwiseCurriculum, cfg: TrainConfig,
     score, steps = 0.0, 0
     while True:
         action = learner.act(obs)
+        if not np.isfinite(action).all():  # caught here, before the environment sees it
+            raise NonFiniteError(f"the policy's action is not finite ({action.tolist()})")
         next_obs, reward, terminated, truncated, info = env.step(to_env_action(action, low, high))
         learner.observe(action, float(reward), bool(terminated), bool(truncated), next_obs, info.get("relabel"))
         score += float(reward)
@@ -495,6 +522,9 @@ def _run_episode(env, learner, curriculum: StepwiseCurriculum, cfg: TrainConfig,
         if terminated or truncated:
             break
     metrics = learner.end_episode(score, steps)
+    bad = sorted(k for k, v in metrics.items() if not math.isfinite(v))
+    if bad:
+        raise NonFiniteError(f"the learner's {', '.join(bad)} became non-finite in the gradient steps after episode {ep}")
     if curriculum.on_episode_end(score):
         learner.on_level_up(curriculum.criterion)
     is_success = bool(info.get("is_success", False))
@@ -595,6 +625,12 @@ def train_cli(cfg: TrainConfig) -> int:
     except (ConfigMismatchError, CheckpointError) as e:
         print(f"sesac train: {e}", file=sys.stderr)
         return 2
+    except NonFiniteError as e:
+        print(f"sesac train: error: {e}", file=sys.stderr)
+        return 3
+    except RunWriteError as e:
+        print(f"sesac train: error: {e}", file=sys.stderr)
+        return 4
     if not summary.get("finished", False):
         print(f"stopped after episode {summary['episodes_done']}; run the same command to resume", file=sys.stderr)
         return 130
