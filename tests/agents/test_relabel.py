@@ -41,7 +41,8 @@ def _learner(**sac) -> SACLearner:
     cfg = preset("sesac")
     import dataclasses
 
-    cfg = dataclasses.replace(cfg, sac=dataclasses.replace(cfg.sac, batch_size=8, relabel=True, **sac))
+    cfg = dataclasses.replace(cfg, sac=dataclasses.replace(cfg.sac, batch_size=8, relabel=True, **sac),
+                              network=dataclasses.replace(cfg.network, hidden_sizes=(16, 16)))
     learner = SACLearner(cfg, (15, 18), 4, seed=0, learning_starts=0)
     learner.set_criterion(PamCriterion(radius_km=2.0))
     return learner

@@ -20,8 +20,11 @@ OBS = (15, 18)
 
 
 def _learner(method="sac-pc", **sac_overrides) -> SACLearner:
+    # A small network: these tests are about buffers and alpha, and compiling the paper's
+    # network's update is most of their time.
     cfg = preset(method)
-    cfg = dataclasses.replace(cfg, sac=dataclasses.replace(cfg.sac, batch_size=8, **sac_overrides))
+    cfg = dataclasses.replace(cfg, sac=dataclasses.replace(cfg.sac, batch_size=8, **sac_overrides),
+                              network=dataclasses.replace(cfg.network, hidden_sizes=(16, 16)))
     return SACLearner(cfg, OBS, 4, seed=0, learning_starts=0)
 
 
@@ -53,7 +56,7 @@ def test_to_env_action_maps_unit_box_to_env_box():
 
 
 def test_update_moves_targets_by_tau_and_tunes_alpha_only_when_asked():
-    nets = sac.make_nets(4, tau=0.5)
+    nets = sac.make_nets(4, tau=0.5, hidden_sizes=(16, 16))
     state = sac.init_state(nets, jax.random.PRNGKey(0), OBS)
     buf = ReplayBuffer(100)
     buf.start_episode(np.zeros(18))

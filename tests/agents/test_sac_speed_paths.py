@@ -41,8 +41,7 @@ def test_a_traced_false_tune_flag_leaves_alpha_as_the_static_one_does():
     state = sac.init_state(nets, jax.random.PRNGKey(0), (15, 18))
     batch = reference_inputs(batch_size=8)
     log_alpha = float(state.log_alpha)
-    static, m_static = sac.update(state, batch, jax.random.PRNGKey(1), nets=nets, tune_alpha=False)
-    state = sac.init_state(nets, jax.random.PRNGKey(0), (15, 18))  # update() donated the first one
+    static, m_static = jax.jit(lambda s: sac._update(s, batch, jax.random.PRNGKey(1), nets=nets, tune_alpha=False))(state)
     traced, m_traced = jax.jit(lambda s, t: sac._update(s, batch, jax.random.PRNGKey(1), nets=nets, tune_alpha=t))(
         state, np.bool_(False)
     )

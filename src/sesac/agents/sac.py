@@ -185,7 +185,8 @@ def _update(state: SACState, batch: Transitions, key: jax.Array, *, nets: SACNet
     return new_state, metrics
 
 
-update = jax.jit(_update, static_argnames=("nets", "tune_alpha"), donate_argnames=("state",))
+# tune_alpha is traced (a bool argument, not a static one): one compile serves both values.
+update = jax.jit(_update, static_argnames=("nets",), donate_argnames=("state",))
 update.__doc__ = _update.__doc__
 
 
@@ -193,7 +194,7 @@ METRIC_NAMES = ("loss/critic", "loss/actor", "loss/alpha", "q/mean", "policy/ent
 """The metrics of :func:`update`, in the order of the learner's running sums."""
 
 
-@partial(jax.jit, static_argnames=("nets", "tune_alpha"), donate_argnames=("state", "metric_sum"))
+@partial(jax.jit, static_argnames=("nets",), donate_argnames=("state", "metric_sum"))
 def _update_and_split(state: SACState, batch: Transitions, key: jax.Array, metric_sum: jax.Array, *,
                       nets: SACNets, tune_alpha: bool):
     # The learner's step. The key split and the metric sums live inside the jitted call: a split
