@@ -67,7 +67,7 @@ class SACConfig:
     cool_down_mode: CoolDownMode = "cumulative"
     """Count every success (Algorithm 1) or only an unbroken run of them (the paper's text)."""
     relabel: bool = False
-    """Judge stored PAM steps again under the criterion in force when a batch is drawn, and drop
+    """Judge stored steps again under the criterion in force when a batch is drawn, and drop
     positive-buffer episodes that no longer reach R_s at each level-up (not in the paper: it
     keeps the success rewards and terminations of the criterion they were flown under)."""
     positive_reset_on_level_up: bool = False
@@ -257,8 +257,8 @@ class TrainConfig:
     positive_reset_on_level_up: bool | None = None
     """Override: empty the positive buffer at each curriculum level-up (a variant, not the paper)."""
     relabel: bool | None = None
-    """Override: judge stored PAM steps again under the criterion in force when sampling, and
-    re-judge the positive buffer at each level-up (a variant, not the paper; SAC family, PAM)."""
+    """Override: judge stored steps again under the criterion in force when sampling, and
+    re-judge the positive buffer at each level-up (a variant, not the paper; SAC family)."""
     curriculum_window: int | None = None
     """Override: level up after N successes among the last W episodes at a level, W this value
     (at least N; a variant, not the paper: the default is Algorithm 2's N in a row)."""
@@ -330,7 +330,6 @@ class TrainConfig:
             if value is not None:
                 require(ok(value), option, value, allowed)
         if self.relabel:
-            require(self.mission == "pam", "--relabel", self.mission, "used with --mission pam (MTCM relabeling is not built yet)")
             require(self.method != "ppo", "--relabel", self.method, "used with a SAC-family method (PPO keeps no buffer)")
         if self.curriculum_window is not None:
             cur = preset(self.method).curriculum

@@ -379,7 +379,7 @@ def train(
     low, high = env.action_space.low, env.action_space.high
     learner = make_learner(
         agent_cfg, obs_shape, int(np.prod(env.action_space.shape)), cfg.seed,
-        updates=cfg.updates, learning_starts=cfg.learning_starts,
+        updates=cfg.updates, learning_starts=cfg.learning_starts, mission=cfg.mission,
     )
     curriculum = StepwiseCurriculum(
         Schedule.for_mission(cfg.mission, agent_cfg.curriculum),

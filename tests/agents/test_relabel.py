@@ -52,7 +52,7 @@ def _fly(learner: SACLearner, records) -> None:
     learner.begin_episode(np.zeros((15, 18), np.float32))
     score = 0.0
     for i, rec in enumerate(records):
-        reward, terminated = pam_relabel(np.array(rec), learner.radius_km)
+        reward, terminated = pam_relabel(np.array(rec), float(learner.criterion[0]))
         score += float(reward)
         learner.observe(np.zeros(4, np.float32), float(reward), bool(terminated), False,
                         np.full((15, 18), i, np.float32), rec)
@@ -65,7 +65,7 @@ def test_the_positive_buffer_is_judged_again_at_each_level_up():
     _fly(learner, [APPROACH] * 5 + [THROUGH_AT_50M])  # a success at 2.0 km and at 0.1 km
     assert learner.positive.n_episodes == 2 and len(learner.positive) == 12
     learner.on_level_up(PamCriterion(radius_km=0.1))
-    assert learner.radius_km == 0.1
+    assert learner.criterion.tolist() == [np.float32(0.1)]
     assert len(learner.positive) == 6  # the 2 km success is gone, the 50 m pass stays
     assert learner.rejudge_positive() == 0
 
@@ -83,9 +83,30 @@ def test_batches_carry_the_rewards_of_the_criterion_in_force():
     assert np.allclose(rewards, 0.4) and not terminated.any()
 
 
-def test_relabel_is_a_pam_option_of_the_sac_family():
+def test_relabel_is_an_option_of_the_sac_family():
     assert TrainConfig(mission="pam", method="sesac", relabel=True).agent.sac.relabel
-    with pytest.raises(ValueError, match="--relabel"):
-        TrainConfig(mission="mtcm", method="sesac", relabel=True)
+    assert TrainConfig(mission="mtcm", method="sesac", relabel=True).agent.sac.relabel
     with pytest.raises(ValueError, match="--relabel"):
         TrainConfig(mission="pam", method="ppo", relabel=True)
+
+
+def _mtcm_step(d, aa_deg, fails=0.0):
+    return [0.1, 0.2, d, np.radians(aa_deg), np.radians(aa_deg), fails]
+
+
+def test_mtcm_success_needs_the_whole_streak_inside_the_new_cone():
+    from sesac.agents.relabel import for_mission
+    from sesac.envs.criteria import MtcmCriterion
+
+    relabeler = for_mission("mtcm", 5)
+    # Five steps at 3.0 km and 30 deg: a success (the 5th step) under 3.5 km/45 deg, not under 2.4 km/12 deg.
+    records = np.array([_mtcm_step(3.0, 30.0)] * 5, np.float32)
+    loose = relabeler.criterion_vector(MtcmCriterion(distance_km=3.5, angle_deg=45.0))
+    tight = relabeler.criterion_vector(MtcmCriterion())
+    assert relabeler.episode_score(records, loose) == pytest.approx(5 * (0.3 + 100.0))
+    assert relabeler.episode_score(records, tight) == pytest.approx(5 * 0.3)
+    history, valid = relabeler.gather(records, np.arange(5), np.array([3, 4]))
+    rewards, terminated = relabeler.judge(history.astype(np.float64), valid, loose.astype(np.float64))
+    assert terminated.tolist() == [False, True] and rewards.tolist() == pytest.approx([100.3, 100.3])
+    rewards, terminated = relabeler.judge(history.astype(np.float64), valid, tight.astype(np.float64))
+    assert terminated.tolist() == [False, False] and rewards.tolist() == pytest.approx([0.3, 0.3])

@@ -29,7 +29,7 @@ from sesac.agents.buffers import BufferArrays, EpisodeBuffer, MixedSampler, Repl
 from sesac.agents.checkpointing import core_checkpoint, core_restore
 from sesac.agents.networks import Actor, TwinCritic, tanh_gaussian_sample
 from sesac.curriculum import EpisodeHook
-from sesac.envs.rewards import PAM_RELABEL_FIELDS, pam_relabel
+from sesac.agents.relabel import Relabeler, for_mission
 
 
 class SACNets(NamedTuple):
@@ -208,19 +208,21 @@ MAX_STEPS_PER_CALL = 1024
 """Gradient steps per call of :func:`_update_loop` at most (the slot arrays are this long)."""
 
 
-@partial(jax.jit, static_argnames=("nets", "window"), donate_argnames=("state", "metric_sum"))
+@partial(jax.jit, static_argnames=("nets", "window", "relabeler"), donate_argnames=("state", "metric_sum"))
 def _update_loop(state: SACState, key: jax.Array, metric_sum: jax.Array, n: jax.Array, tune_alpha: jax.Array,
                  replay: BufferArrays, positive: BufferArrays | None, replay_slots: jax.Array,
-                 positive_slots: jax.Array, radius_km: jax.Array, *, nets: SACNets, window: int):
+                 positive_slots: jax.Array, criterion: jax.Array, *, nets: SACNets, window: int,
+                 relabeler: Relabeler | None = None):
     # The first n rows of the slot arrays, one gradient step each, in one call: each batch is
     # gathered from the buffers' arrays inside the call, then the step is _update_and_split's.
     # n and tune_alpha are traced, so one compiled loop serves every episode length and both
     # sides of the cool-down (docs/DESIGN.md, "Performance").
     def gather(arrays: BufferArrays, slots):
         batch = gather_transitions(arrays, slots, window, jnp)
-        if arrays.relabel is None:
+        if relabeler is None:
             return batch
-        rewards, terminated = pam_relabel(arrays.relabel[slots], radius_km, jnp)
+        history, valid = relabeler.gather(arrays.relabel, arrays.pos, slots, jnp)
+        rewards, terminated = relabeler.judge(history, valid, criterion, jnp)
         return batch._replace(rewards=rewards, terminations=terminated.astype(jnp.float32))
 
     def step(i, carry):
@@ -311,7 +313,7 @@ class SACLearner:
     """
 
     def __init__(self, agent_cfg, obs_shape: tuple[int, int], action_dim: int, seed: int, *,
-                 updates: str = "episode", learning_starts: int = 1000) -> None:
+                 updates: str = "episode", learning_starts: int = 1000, mission: str = "pam") -> None:
         sac_cfg = agent_cfg.sac
         net = agent_cfg.network
         self.cfg = agent_cfg
@@ -335,11 +337,12 @@ class SACLearner:
         self.state = init_state(self.nets, init_key, tuple(obs_shape), sac_cfg.init_alpha)
         self.rng = np.random.default_rng(np.random.SeedSequence([seed, 0x5AC]))
         window, frame_dim = obs_shape
+        self.relabeler = for_mission(mission, agent_cfg.curriculum.mtcm_hold_steps) if sac_cfg.relabel else None
         shape = dict(window=window, frame_dim=frame_dim, action_dim=action_dim,
-                     relabel_dim=len(PAM_RELABEL_FIELDS) if sac_cfg.relabel else 0)
+                     relabel_dim=len(self.relabeler.fields) if self.relabeler else 0)
         self.replay = ReplayBuffer(sac_cfg.replay_capacity, **shape)
         self.positive = ReplayBuffer(sac_cfg.positive_capacity, **shape) if agent_cfg.positive_buffer else None
-        self.radius_km: float | None = None  # the criterion in force, for relabeling
+        self.criterion: np.ndarray | None = None  # the criterion in force, as the relabeler reads it
         self.episode = EpisodeBuffer()
         self.sampler = MixedSampler(self.replay, self.positive, sac_cfg.batch_size, sac_cfg.positive_ratio)
         self.cool_down = CoolDownAlpha(
@@ -385,7 +388,7 @@ class SACLearner:
         """Store one step (Algorithm 1 lines 11-12) and, in step mode, take a gradient step.
 
         ``relabel``: the step's ``info["relabel"]`` record, which a relabeling learner needs."""
-        if not self.cfg.sac.relabel:
+        if self.relabeler is None:
             relabel = None
         self.replay.add(action, reward, terminated, next_obs[-1], relabel)
         if self.positive is not None:
@@ -407,11 +410,8 @@ class SACLearner:
 
     def set_criterion(self, criterion) -> None:
         """The success criterion in force (the training loop calls it before every episode)."""
-        if self.cfg.sac.relabel:
-            radius = getattr(criterion, "radius_km", None)
-            if radius is None:
-                raise ValueError(f"relabeling needs a PAM criterion (a radius), got {criterion!r}")
-            self.radius_km = float(radius)
+        if self.relabeler is not None:
+            self.criterion = self.relabeler.criterion_vector(criterion)
 
     def on_level_up(self, criterion=None) -> None:
         """The curriculum has tightened the criterion: optionally forget the easier successes.
@@ -431,9 +431,7 @@ class SACLearner:
         for slots in self.positive.episodes_transition_slots():
             if len(slots) == 0:
                 continue
-            rewards, terminated = pam_relabel(self.positive.relabel[slots].astype(np.float64), self.radius_km)
-            end = int(np.argmax(terminated)) if terminated.any() else len(slots) - 1
-            if rewards[: end + 1].sum() < self.cfg.success_score:
+            if self.relabeler.episode_score(self.positive.relabel[slots], self.criterion) < self.cfg.success_score:
                 self.positive.invalidate(slots)
                 dropped += 1
         return dropped
@@ -450,15 +448,16 @@ class SACLearner:
         if self.env_steps < self.learning_starts or len(self.replay) == 0 or n <= 0:
             return
         tune = not self.cool_down.frozen
-        relabel = self.cfg.sac.relabel
-        if relabel and self.radius_km is None:
+        relabel = self.relabeler is not None
+        if relabel and self.criterion is None:
             raise RuntimeError("a relabeling learner needs set_criterion() before it trains")
         if n == 1:
             pos, rep = self.sampler.sample_slots(self.rng)
             batch = self.sampler.gather(pos, rep)
             if relabel:  # positive slots first, as the batch
-                records = [buf.relabel[s] for buf, s in ((self.positive, pos), (self.replay, rep)) if len(s)]
-                rewards, terminated = pam_relabel(np.concatenate(records), np.float32(self.radius_km))
+                parts = [self.relabeler.gather(buf.relabel, buf.pos, s) for buf, s in ((self.positive, pos), (self.replay, rep)) if len(s)]
+                history, valid = (np.concatenate(x) for x in zip(*parts))
+                rewards, terminated = self.relabeler.judge(history, valid, self.criterion)
                 batch = batch._replace(rewards=rewards.astype(np.float32), terminations=terminated.astype(np.float32))
             self.state, self.key, self._metric_sum = _update_and_split(
                 self.state, batch, self.key, self._metric_sum, nets=self.nets, tune_alpha=tune
@@ -468,7 +467,7 @@ class SACLearner:
             # Device copies once per call: the buffers change only between calls.
             replay = BufferArrays(*(None if a is None else jnp.array(a) for a in self.replay.arrays()))
             positive = BufferArrays(*(None if a is None else jnp.array(a) for a in self.positive.arrays())) if n_pos else None
-            radius = np.float32(self.radius_km if relabel else 0.0)
+            criterion = self.criterion if relabel else np.zeros(1, np.float32)
             for start in range(0, n, MAX_STEPS_PER_CALL):
                 k = min(MAX_STEPS_PER_CALL, n - start)
                 pos_slots = np.zeros((MAX_STEPS_PER_CALL, n_pos), np.int32)
@@ -477,7 +476,7 @@ class SACLearner:
                     pos_slots[i], rep_slots[i] = self.sampler.sample_slots(self.rng)
                 self.state, self.key, self._metric_sum = _update_loop(
                     self.state, self.key, self._metric_sum, np.int32(k), np.bool_(tune), replay, positive,
-                    rep_slots, pos_slots, radius, nets=self.nets, window=self.replay.window,
+                    rep_slots, pos_slots, criterion, nets=self.nets, window=self.replay.window, relabeler=self.relabeler,
                 )
         self._n_pending += n
         self._n_positive_drawn += n * self.sampler.n_positive

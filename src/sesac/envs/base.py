@@ -72,7 +72,8 @@ class FlightEnv(gym.Env):
     def _mission_reset(self) -> None:
         """Clear per-episode mission state."""
 
-    def _relabel_record(self, previous: RelativeGeometry, geometry: RelativeGeometry, fails: bool, diverged: bool):
+    def _relabel_record(self, previous: RelativeGeometry, geometry: RelativeGeometry, terms: dict[str, float],
+                        fails: bool, diverged: bool):
         """What the learner needs to judge this step again under another criterion, or None.
 
         ``fails``: the step fails (ground, overshoot, divergence) unless it is a success."""
@@ -154,7 +155,7 @@ class FlightEnv(gym.Env):
         info = self._info(state, geometry)
         for name, value in terms.items():
             info["reward/" + name] = value
-        record = self._relabel_record(previous_geometry, geometry, bool(would_fail), diverged)
+        record = self._relabel_record(previous_geometry, geometry, terms, bool(would_fail), diverged)
         if record is not None:
             info["relabel"] = record
         if terminated or truncated:

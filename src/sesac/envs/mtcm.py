@@ -35,6 +35,9 @@ class TargetChaseEnv(FlightEnv):
     - ``failure``: −100 below 0.1 km altitude, when AA > 90° (the agent has overtaken the target),
       or when the simulation diverges.
 
+    ``info["relabel"]`` holds what judging the step under another cone needs
+    (:data:`sesac.envs.rewards.MTCM_RELABEL_FIELDS`; :func:`sesac.envs.rewards.mtcm_relabel`).
+
     ## Episode end
     Terminated on success (``hold_steps`` = 5 cone steps in a row) or failure; truncated at
     ``max_time_s`` (180 s: 900 steps at 5 Hz).
@@ -61,6 +64,12 @@ class TargetChaseEnv(FlightEnv):
             radius_m=cfg.target_radius_km * 1000.0,
             turn=cfg.target_turn,
         )
+
+    def _relabel_record(self, previous: RelativeGeometry, geometry: RelativeGeometry, terms: dict[str, float],
+                        fails: bool, diverged: bool):
+        """The step's :data:`~sesac.envs.rewards.MTCM_RELABEL_FIELDS` (a diverged step is never in the cone)."""
+        distance = math.inf if diverged else geometry.distance_km
+        return (terms["distance"], terms["los"], distance, geometry.aa_rad, geometry.hca_rad, float(fails))
 
     def _mission_reset(self) -> None:
         self._hold = 0

@@ -56,7 +56,8 @@ class PrecisionApproachEnv(FlightEnv):
         d = self.config.target_distance_km * 1000.0
         return FixedTarget((d * math.sin(heading), d * math.cos(heading), self._target_alt_m))
 
-    def _relabel_record(self, previous: RelativeGeometry, geometry: RelativeGeometry, fails: bool, diverged: bool):
+    def _relabel_record(self, previous: RelativeGeometry, geometry: RelativeGeometry, terms: dict[str, float],
+                        fails: bool, diverged: bool):
         """The step's :data:`~sesac.envs.rewards.PAM_RELABEL_FIELDS` (a diverged step can never succeed)."""
         closest = math.inf if diverged else self._closest_km
         return (previous.distance_km, geometry.distance_km, closest, float(fails))

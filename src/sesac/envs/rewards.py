@@ -73,3 +73,26 @@ def pam_relabel(record, radius_km, xp=np):
     fail = (fails > 0.5) & ~success
     reward = xp.where(success, prev - closest + PAM_SUCCESS_REWARD, prev - dist + xp.where(fail, FAILURE_REWARD, 0.0))
     return reward, success | fail
+
+
+MTCM_RELABEL_FIELDS = ("distance_reward", "los_reward", "distance_km", "aa_rad", "hca_rad", "fails")
+"""What an MTCM step records (``info["relabel"]``, in this order): its distance and line-of-sight
+rewards, D, AA and HCA after the step (D infinite for a diverged step), and 1.0 when it fails
+unless it is a success. The in-cone streak is rebuilt from the last ``hold_steps`` records."""
+
+
+def mtcm_relabel(history, valid, distance_km, angle_rad, xp=np):
+    """(reward, terminated) of MTCM steps under the cone (``distance_km``, ``angle_rad``).
+
+    ``history[..., j, k]``: field k of :data:`MTCM_RELABEL_FIELDS` of the step and the
+    ``hold_steps − 1`` steps before it, oldest first; ``valid[..., j]`` is False where such a step
+    lies before the episode's start. As the environment: +100 for a step in the cone, success
+    (the episode's end) once the last ``hold_steps`` steps are all in it, −100 and the end for a
+    failing step that is not a success.
+    """
+    inside = (history[..., 2] < distance_km) & (history[..., 3] < angle_rad) & (history[..., 4] < angle_rad) & valid
+    now = history[..., -1, :]
+    success = xp.all(inside, axis=-1)
+    fail = (now[..., 5] > 0.5) & ~success
+    reward = now[..., 0] + now[..., 1] + xp.where(inside[..., -1], MTCM_CONE_REWARD, 0.0) + xp.where(fail, FAILURE_REWARD, 0.0)
+    return reward, success | fail

@@ -1,0 +1,71 @@
+"""Criterion relabeling: stored steps judged again under the success criterion in force.
+
+The buffers keep each step's reward and termination as the criterion of its time judged them,
+so after a curriculum level-up a 2 km PAM approach still says +500 and "episode over". A
+relabeling learner stores, per step, what the mission's rules need (``info["relabel"]``) and
+recomputes reward and termination when it samples, with the environment's own rules
+(:func:`sesac.envs.rewards.pam_relabel`, :func:`~sesac.envs.rewards.mtcm_relabel`). MTCM's
+success is a streak, so a step is judged with the ``hold_steps − 1`` steps before it.
+
+Everything here works on numpy arrays and, with ``xp=jax.numpy``, inside the jitted update.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import NamedTuple
+
+import numpy as np
+
+from sesac.envs.rewards import MTCM_RELABEL_FIELDS, PAM_RELABEL_FIELDS, mtcm_relabel, pam_relabel
+
+
+class Relabeler(NamedTuple):
+    """How one mission's steps are judged again: its record fields and how many steps a judgement reads."""
+
+    mission: str
+    fields: tuple[str, ...]
+    history: int
+
+    def criterion_vector(self, criterion) -> np.ndarray:
+        """The criterion as the float32 vector :meth:`judge` reads (PAM: radius; MTCM: distance, angle)."""
+        if self.mission == "pam":
+            return np.array([criterion.radius_km], np.float32)
+        if getattr(criterion, "hold_steps", self.history) != self.history:
+            raise ValueError(f"the relabeler reads {self.history} steps, the criterion needs {criterion.hold_steps}")
+        return np.array([criterion.distance_km, math.radians(criterion.angle_deg)], np.float32)
+
+    def judge(self, history, valid, criterion, xp=np):
+        """(reward, terminated) of steps from their records: ``history[..., j, :]`` the step and
+        those before it (oldest first), ``valid[..., j]`` whether each lies in the episode."""
+        if self.mission == "pam":
+            return pam_relabel(history[..., -1, :], criterion[0], xp)
+        return mtcm_relabel(history, valid, criterion[0], criterion[1], xp)
+
+    def gather(self, records, pos, slots, xp=np):
+        """(history, valid) of the transitions at ``slots`` of a buffer's ring (records per slot,
+        ``pos`` the step index of each slot within its episode)."""
+        offsets = xp.arange(-self.history + 1, 1)
+        history_slots = (slots[:, None] + offsets) % records.shape[0]
+        valid = pos[slots][:, None] + offsets >= 0
+        return records[history_slots], valid
+
+    def episode_score(self, records: np.ndarray, criterion: np.ndarray) -> float:
+        """The score of a stored episode (its steps' records in order) judged under ``criterion``,
+        up to and including its first terminal step."""
+        n = len(records)
+        offsets = np.arange(-self.history + 1, 1)
+        index = np.arange(n)[:, None] + offsets
+        history = records[np.clip(index, 0, None)].astype(np.float64)
+        rewards, terminated = self.judge(history, index >= 0, criterion.astype(np.float64))
+        end = int(np.argmax(terminated)) if terminated.any() else n - 1
+        return float(rewards[: end + 1].sum())
+
+
+def for_mission(mission: str, hold_steps: int = 5) -> Relabeler:
+    """The relabeler of ``mission`` ("pam" or "mtcm"; MTCM's streak of ``hold_steps``)."""
+    if mission == "pam":
+        return Relabeler("pam", PAM_RELABEL_FIELDS, 1)
+    if mission == "mtcm":
+        return Relabeler("mtcm", MTCM_RELABEL_FIELDS, int(hold_steps))
+    raise ValueError(f"no relabeling for mission {mission!r}")
