@@ -1,0 +1,42 @@
+"""The relabel records of both missions reproduce the environment's own reward and termination.
+
+A scripted pilot flies each mission under a criterion; at every step, judging the step's
+``info["relabel"]`` record (with the steps before it, for MTCM's streak) under the same criterion
+must give the reward and the termination the environment gave.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+import sesac.envs
+from sesac.agents.relabel import for_mission
+from sesac.envs.criteria import MtcmCriterion, PamCriterion
+from sesac.pilots import PursuitPilot
+
+
+@pytest.mark.parametrize(
+    ("mission", "criterion"),
+    [("pam", PamCriterion(radius_km=2.0)), ("pam", PamCriterion()), ("mtcm", MtcmCriterion()),
+     ("mtcm", MtcmCriterion(distance_km=3.5, angle_deg=45.0))],
+)
+def test_records_judged_under_the_flown_criterion_give_the_env_reward(mission, criterion):
+    env = sesac.envs.make(mission)
+    env.unwrapped.set_criterion(criterion)
+    relabeler = for_mission(mission, 5)
+    crit = relabeler.criterion_vector(criterion).astype(np.float64)
+    pilot = PursuitPilot(mission)
+    obs, info = env.reset(seed=0)
+    records, steps = [], 0
+    while True:
+        obs, reward, terminated, truncated, info = env.step(pilot.act(obs, info))
+        records.append(info["relabel"])
+        history, valid = relabeler.gather(np.asarray(records, np.float64), np.arange(len(records)), np.array([steps]))
+        r, t = relabeler.judge(history, valid, crit)
+        assert float(r[0]) == pytest.approx(reward, abs=1e-6) and bool(t[0]) == terminated, steps
+        steps += 1
+        if terminated or truncated:
+            break
+    assert info["is_success"]  # the scripted pilot succeeds, so the success branch was checked too
+    env.close()
