@@ -33,8 +33,13 @@ def test_presets_are_one_config_with_parts_switched_on():
         "sac-p": ("sac", True, False, False),
         "sac-pc": ("sac", True, True, False),
         "sesac": ("sac", True, True, True),
+        "sesac-plus": ("sac", True, True, True),
     }
     assert all(isinstance(preset(m), AgentConfig) for m in METHODS)
+    # Ours differs from SeSAC in exactly the two settings DESIGN.md justifies.
+    plus, sesac = preset("sesac-plus"), preset("sesac")
+    assert (plus.sac.tau, plus.sac.relabel, sesac.sac.tau, sesac.sac.relabel) == (5e-3, True, 1e-4, False)
+    assert dataclasses.replace(plus, sac=dataclasses.replace(plus.sac, tau=1e-4, relabel=False)) == sesac
 
 
 def test_unknown_preset_is_a_clear_error():

@@ -62,7 +62,8 @@ class _CrashAt(ToyReachEnv):
 
 @pytest.mark.parametrize(
     ("method", "updates", "extra"),
-    [("sesac", "episode", {}), ("sac", "step", {}), ("ppo", "episode", {}), ("sesac", "episode", {"relabel": True})],
+    [("sesac", "episode", {}), ("sac", "step", {}), ("ppo", "episode", {}), ("sesac", "episode", {"relabel": True}),
+     ("sesac-plus", "episode", {})],
 )
 def test_resume_equals_uninterrupted(tmp_path, method, updates, extra):
     full = cfg_for(tmp_path, "full", method=method, updates=updates, **extra)

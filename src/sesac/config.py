@@ -19,7 +19,11 @@ from sesac.checks import check_aircraft, check_out_dir, check_rates, finite, req
 
 Algorithm = Literal["sac", "ppo"]
 CoolDownMode = Literal["cumulative", "consecutive"]
-METHODS = ("ppo", "sac", "sac-p", "sac-pc", "sesac")
+PAPER_METHODS = ("ppo", "sac", "sac-p", "sac-pc", "sesac")
+"""The paper's five methods, with the paper's settings (Tables 3 and 4)."""
+METHODS = (*PAPER_METHODS, "sesac-plus")
+"""Every preset: the paper's five and ours (``sesac-plus``: SeSAC with a working τ and criterion
+relabeling; docs/DESIGN.md lists each deviation with the ablation behind it)."""
 
 
 @dataclass(frozen=True)
@@ -168,16 +172,22 @@ _PRESET_FLAGS: dict[str, dict[str, object]] = {
     "sac-p": dict(algorithm="sac", positive_buffer=True),
     "sac-pc": dict(algorithm="sac", positive_buffer=True, cool_down_alpha=True),
     "sesac": dict(algorithm="sac", positive_buffer=True, cool_down_alpha=True, stepwise_curriculum=True),
+    # Not the paper: tau 5e-3 (Table 3's 1e-4 does not learn here) and criterion relabeling
+    # (results/screen-tau, results/confirm-relabel; docs/RESULTS.md "Beyond the paper").
+    "sesac-plus": dict(algorithm="sac", positive_buffer=True, cool_down_alpha=True, stepwise_curriculum=True,
+                       sac=dict(tau=5e-3, relabel=True)),
 }
 
 
 def preset(name: str) -> AgentConfig:
-    """The configuration of one of the paper's methods: ppo, sac, sac-p, sac-pc or sesac."""
+    """The configuration of a method: the paper's ppo, sac, sac-p, sac-pc, sesac, or our sesac-plus."""
     try:
-        flags = _PRESET_FLAGS[name]
+        flags = dict(_PRESET_FLAGS[name])
     except KeyError:
         raise ValueError(f"unknown method {name!r}; choose one of {', '.join(METHODS)}") from None
-    return AgentConfig(**flags)
+    sac = flags.pop("sac", {})
+    cfg = AgentConfig(**flags)
+    return dataclasses.replace(cfg, sac=dataclasses.replace(cfg.sac, **sac)) if sac else cfg
 
 
 def to_dict(cfg) -> dict:
@@ -196,7 +206,7 @@ def to_dict(cfg) -> dict:
 
 
 Mission = Literal["pam", "mtcm"]
-Method = Literal["ppo", "sac", "sac-p", "sac-pc", "sesac"]
+Method = Literal["ppo", "sac", "sac-p", "sac-pc", "sesac", "sesac-plus"]
 UpdatesMode = Literal["episode", "step"]
 
 
@@ -210,7 +220,7 @@ class TrainConfig:
     mission: Mission = "pam"
     """Mission: precision approach (pam) or moving-target chase (mtcm)."""
     method: Method = "sesac"
-    """Method preset: ppo, sac, sac-p, sac-pc or sesac."""
+    """Method preset: the paper's ppo, sac, sac-p, sac-pc, sesac, or sesac-plus (ours: tau 5e-3, relabeling)."""
     episodes: int = 3000
     """Episodes to run (the paper: 3000)."""
     seed: int = 0

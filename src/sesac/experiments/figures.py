@@ -28,6 +28,7 @@ METHOD_COLORS = {
     "sac-p": "tab:green",
     "sac-pc": "goldenrod",
     "sesac": "tab:red",
+    "sesac-plus": "tab:brown",
 }
 
 

@@ -28,6 +28,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from sesac.checks import check_out_dir
+from sesac.config import PAPER_METHODS
 from sesac.experiments.layout import (
     METHODS,
     MISSIONS,
@@ -56,8 +57,8 @@ class CompareArgs:
 
     mission: str = "pam"
     """Mission: pam (precision approach, Table 5) or mtcm (moving-target chase, Table 6)."""
-    methods: str = ",".join(METHODS)
-    """Comma-separated methods, from: ppo, sac, sac-p, sac-pc, sesac."""
+    methods: str = ",".join(PAPER_METHODS)
+    """Comma-separated methods, from: ppo, sac, sac-p, sac-pc, sesac (the paper's, the default) and sesac-plus."""
     seeds: str = "0,1,2"
     """Comma-separated integer seeds; one run per method and seed."""
     episodes: int = 3000

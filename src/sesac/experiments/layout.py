@@ -27,9 +27,11 @@ from typing import Any
 
 import filelock
 
-#: The missions and the five methods (rows of Tables 5 and 6), in the paper's order.
+from sesac.config import METHODS as _CONFIG_METHODS
+
+#: The missions, and the methods (rows of Tables 5 and 6): the paper's five in its order, then ours.
 MISSIONS: tuple[str, ...] = ("pam", "mtcm")
-METHODS: tuple[str, ...] = ("ppo", "sac", "sac-p", "sac-pc", "sesac")
+METHODS: tuple[str, ...] = _CONFIG_METHODS
 
 GRID_FILE = "grid.json"
 GRID_LOCK_FILE = "grid.json.lock"

@@ -60,7 +60,7 @@ from sesac.experiments.metrics import (
 from sesac.experiments.paper import PAPER_EPISODES, TABLE_NUMBER, paper_row
 
 MISSION_TITLES = {"pam": "PAM (precision approach)", "mtcm": "MTCM (moving-target chase)"}
-METHOD_LABELS = {"ppo": "PPO", "sac": "SAC", "sac-p": "SAC-P", "sac-pc": "SAC-PC", "sesac": "SeSAC"}
+METHOD_LABELS = {"ppo": "PPO", "sac": "SAC", "sac-p": "SAC-P", "sac-pc": "SAC-PC", "sesac": "SeSAC", "sesac-plus": "SeSAC+"}
 
 
 @dataclass(frozen=True)
@@ -263,7 +263,7 @@ def _seed_values(m: SplitMetrics) -> dict[str, float]:
 
 def has_curriculum(runs: list[RunRecord], method: str) -> bool:
     """SeSAC, or any method whose log shows a criterion other than the final goal."""
-    if method == "sesac":
+    if method in ("sesac", "sesac-plus"):
         return True
     return any(r.episodes is not None and (r.episodes["final_goal"].astype(int) == 0).any() for r in runs)
 
@@ -389,7 +389,7 @@ def _method_label(row: dict) -> str:
     label = METHOD_LABELS.get(row["method"], row["method"])
     if row["method"] == "scripted":
         return "scripted pilot"
-    if row["split"] == SPLIT_FINAL or (row["method"] == "sesac" and row["split"] == SPLIT_ENTIRE):
+    if row["split"] == SPLIT_FINAL or (row["method"] in ("sesac", "sesac-plus") and row["split"] == SPLIT_ENTIRE):
         label += f" ({row['split']})"
     return label
 
