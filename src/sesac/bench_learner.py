@@ -26,7 +26,9 @@ from typing import Any
 
 import numpy as np
 
-_XLA_ONE_THREAD = "--xla_cpu_multi_thread_eigen=false intra_op_parallelism_threads=1"
+from sesac.experiments.grid import THREAD_ENV  # imports no JAX: the one-thread flags, defined once
+
+_XLA_ONE_THREAD = THREAD_ENV["XLA_FLAGS"]
 OBS_SHAPE = (15, 18)
 ACTION_DIM = 4
 BATCH = 128
