@@ -176,7 +176,8 @@ def check_config(run_dir: Path, cfg: TrainConfig) -> dict[str, Any]:
 
 
 def _check_run_folder(run_dir: Path, ckpt_path: Path) -> None:
-    """A checkpoint is resumed only beside the config.yaml and episodes.csv it belongs to."""
+    """A checkpoint is resumed only beside the config.yaml and episodes.csv it belongs to (an
+    unreadable config.yaml is check_config's error, which train() calls next)."""
     if not ckpt_path.exists():
         return
     if not (run_dir / "config.yaml").is_file():
@@ -184,7 +185,6 @@ def _check_run_folder(run_dir: Path, ckpt_path: Path) -> None:
             f"{run_dir} has a checkpoint but no config.yaml, so it cannot be checked against this command; "
             "nothing was changed. Restore config.yaml, or use another --out."
         )
-    read_saved_config(run_dir)  # a clear error if it is not valid YAML
     if not (run_dir / "episodes.csv").is_file():
         raise CheckpointError(
             f"{run_dir} has a checkpoint but no episodes.csv, so the episodes before it are lost; "

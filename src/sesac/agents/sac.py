@@ -25,7 +25,9 @@ import jax.numpy as jnp
 import numpy as np
 import optax
 
-from sesac.agents.buffers import BufferArrays, EpisodeBuffer, MixedSampler, ReplayBuffer, Transitions, gather_transitions
+from sesac.agents.buffers import (
+    BufferArrays, EpisodeBuffer, MixedSampler, ReplayBuffer, Transitions, gather_transitions,
+)
 from sesac.agents.checkpointing import core_checkpoint, core_restore
 from sesac.agents.networks import Actor, TwinCritic, tanh_gaussian_sample
 from sesac.curriculum import EpisodeHook
@@ -204,6 +206,28 @@ def _update_and_split(state: SACState, batch: Transitions, key: jax.Array, metri
     return state, key, metric_sum + jnp.stack([metrics[k] for k in METRIC_NAMES])
 
 
+def gather_batch(parts, window: int, relabeler: Relabeler | None, criterion, xp=np) -> Transitions:
+    """One batch from ``parts``, (buffer arrays, slots) pairs in order (positive ones first),
+    its rewards and terminations judged under ``criterion`` when ``relabeler`` is given.
+
+    ``xp`` is ``numpy`` (a single step's batch) or ``jax.numpy`` (inside :func:`_update_loop`).
+    """
+    batches = []
+    for arrays, slots in parts:
+        batch = gather_transitions(arrays, slots, window, xp)
+        if relabeler is not None:
+            history, valid = relabeler.gather(arrays.relabel, arrays.pos, slots, xp)
+            rewards, terminated = relabeler.judge(history, valid, criterion, xp)
+            batch = batch._replace(rewards=rewards.astype(xp.float32), terminations=terminated.astype(xp.float32))
+        batches.append(batch)
+    return batches[0] if len(batches) == 1 else Transitions(*(xp.concatenate(x) for x in zip(*batches)))
+
+
+def _on_device(buffer: ReplayBuffer) -> BufferArrays:
+    """Device copies of a buffer's arrays, for one call of :func:`_update_loop`."""
+    return BufferArrays(*(None if a is None else jnp.array(a) for a in buffer.arrays()))
+
+
 MAX_STEPS_PER_CALL = 1024
 """Gradient steps per call of :func:`_update_loop` at most (the slot arrays are this long)."""
 
@@ -217,20 +241,12 @@ def _update_loop(state: SACState, key: jax.Array, metric_sum: jax.Array, n: jax.
     # gathered from the buffers' arrays inside the call, then the step is _update_and_split's.
     # n and tune_alpha are traced, so one compiled loop serves every episode length and both
     # sides of the cool-down (docs/DESIGN.md, "Performance").
-    def gather(arrays: BufferArrays, slots):
-        batch = gather_transitions(arrays, slots, window, jnp)
-        if relabeler is None:
-            return batch
-        history, valid = relabeler.gather(arrays.relabel, arrays.pos, slots, jnp)
-        rewards, terminated = relabeler.judge(history, valid, criterion, jnp)
-        return batch._replace(rewards=rewards, terminations=terminated.astype(jnp.float32))
-
     def step(i, carry):
         state, key, metric_sum = carry
-        batch = gather(replay, replay_slots[i])
+        parts = [(replay, replay_slots[i])]
         if positive is not None:
-            pos = gather(positive, positive_slots[i])
-            batch = Transitions(*(jnp.concatenate([p, r]) for p, r in zip(pos, batch)))
+            parts.insert(0, (positive, positive_slots[i]))
+        batch = gather_batch(parts, window, relabeler, criterion, jnp)
         key, sub = jax.random.split(key)
         state, metrics = _update(state, batch, sub, nets=nets, tune_alpha=tune_alpha)
         return state, key, metric_sum + jnp.stack([metrics[k] for k in METRIC_NAMES])
@@ -422,7 +438,7 @@ class SACLearner:
             self.set_criterion(criterion)
         if self.positive is not None and self.cfg.sac.positive_reset_on_level_up:
             self.positive.clear()
-        elif self.positive is not None and self.cfg.sac.relabel:
+        elif self.positive is not None and self.relabeler is not None:
             self.rejudge_positive()
 
     def rejudge_positive(self) -> int:
@@ -448,26 +464,21 @@ class SACLearner:
         if self.env_steps < self.learning_starts or len(self.replay) == 0 or n <= 0:
             return
         tune = not self.cool_down.frozen
-        relabel = self.relabeler is not None
-        if relabel and self.criterion is None:
+        if self.relabeler is not None and self.criterion is None:
             raise RuntimeError("a relabeling learner needs set_criterion() before it trains")
         if n == 1:
             pos, rep = self.sampler.sample_slots(self.rng)
-            batch = self.sampler.gather(pos, rep)
-            if relabel:  # positive slots first, as the batch
-                parts = [self.relabeler.gather(buf.relabel, buf.pos, s) for buf, s in ((self.positive, pos), (self.replay, rep)) if len(s)]
-                history, valid = (np.concatenate(x) for x in zip(*parts))
-                rewards, terminated = self.relabeler.judge(history, valid, self.criterion)
-                batch = batch._replace(rewards=rewards.astype(np.float32), terminations=terminated.astype(np.float32))
+            parts = [(buf.arrays(), s) for buf, s in ((self.positive, pos), (self.replay, rep)) if len(s)]
+            batch = gather_batch(parts, self.replay.window, self.relabeler, self.criterion)
             self.state, self.key, self._metric_sum = _update_and_split(
                 self.state, batch, self.key, self._metric_sum, nets=self.nets, tune_alpha=tune
             )
         else:
             n_pos = self.sampler.n_positive
             # Device copies once per call: the buffers change only between calls.
-            replay = BufferArrays(*(None if a is None else jnp.array(a) for a in self.replay.arrays()))
-            positive = BufferArrays(*(None if a is None else jnp.array(a) for a in self.positive.arrays())) if n_pos else None
-            criterion = self.criterion if relabel else np.zeros(1, np.float32)
+            replay = _on_device(self.replay)
+            positive = _on_device(self.positive) if n_pos else None
+            criterion = self.criterion if self.relabeler is not None else np.zeros(1, np.float32)
             for start in range(0, n, MAX_STEPS_PER_CALL):
                 k = min(MAX_STEPS_PER_CALL, n - start)
                 pos_slots = np.zeros((MAX_STEPS_PER_CALL, n_pos), np.int32)
