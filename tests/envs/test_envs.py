@@ -86,6 +86,18 @@ def test_criterion_can_be_set_and_read_back_through_the_wrappers():
     assert mtcm.unwrapped.criterion == MtcmCriterion(3.5, 45.0, 5)
 
 
+def test_criterion_passes_through_reset_options_and_stays_in_force():
+    env = sesac.envs.make("pam")
+    env.reset(seed=0, options={"criterion": PamCriterion(1.5)})
+    assert env.unwrapped.criterion == PamCriterion(1.5)
+    env.reset(seed=1)
+    assert env.unwrapped.criterion == PamCriterion(1.5)
+    with pytest.raises(TypeError, match="PamCriterion"):
+        env.reset(options={"criterion": MtcmCriterion()})
+    with pytest.raises(ValueError, match="unknown reset option"):
+        env.reset(options={"radius_km": 1.0})
+
+
 def test_bad_settings_name_the_setting():
     with pytest.raises(ValueError, match="aircraft"):
         sesac.envs.make("pam", aircraft="no-such-plane")

@@ -87,8 +87,17 @@ class FlightEnv(gym.Env):
 
     # --- gymnasium API ----------------------------------------------------------------------------
     def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None):
-        """Trim the aircraft at the initial condition and fill the window with the first frame."""
+        """Trim the aircraft at the initial condition and fill the window with the first frame.
+
+        ``options``: ``{"criterion": c}`` puts the success criterion ``c`` in force from this
+        episode on (the way a curriculum tightens the goal)."""
         super().reset(seed=seed)
+        options = dict(options or {})
+        criterion = options.pop("criterion", None)
+        if options:
+            raise ValueError(f"unknown reset option(s) {sorted(options)}; known: ['criterion']")
+        if criterion is not None:
+            self.set_criterion(criterion)
         # JSBSim's own random numbers follow the environment's generator.
         self.sim.reset(self.config.initial, seed=int(self.np_random.integers(0, 2**31 - 1)))
         self._steps = 0
