@@ -208,6 +208,8 @@ def to_dict(cfg) -> dict:
 Mission = Literal["pam", "mtcm"]
 Method = Literal["ppo", "sac", "sac-p", "sac-pc", "sesac", "sesac-plus"]
 UpdatesMode = Literal["episode", "step"]
+Starts = Literal["nominal", "randomized"]
+Wind = Literal["none", "light", "moderate"]
 
 
 @dataclass(frozen=True)
@@ -243,6 +245,11 @@ class TrainConfig:
     """JSBSim steps per simulated second."""
     aircraft: str = "f16"
     """JSBSim aircraft model."""
+    starts: Starts = "nominal"
+    """Where episodes start: the paper's fixed start, or drawn from the randomized ranges
+    (altitude 20-30 kft, 260-340 kt, +-20 deg off the target's bearing, ...; sesac.envs.start_ranges)."""
+    wind: Wind = "none"
+    """Weather of every episode: calm, light (up to 15 kt, light turbulence) or moderate (10-30 kt)."""
     # Method-specific overrides; None keeps the preset's value.
     positive_ratio: float | None = None
     """Override: share of a batch from the positive buffer."""

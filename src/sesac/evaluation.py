@@ -19,7 +19,7 @@ import json
 import math
 from dataclasses import dataclass, fields
 from pathlib import Path
-from typing import Annotated, Any
+from typing import Annotated, Any, Literal
 
 import numpy as np
 import tyro
@@ -83,6 +83,9 @@ class EvaluateArgs:
     """Where to write the results (default RUN/eval); a folder that holds an evaluation is refused."""
     force: bool = False
     """Overwrite the evaluation already in the output folder."""
+    suite: Literal["nominal", "randomized", "wind"] | None = None
+    """Fly a held-out suite of starts (sesac.suites; --seed plays no part) instead of the nominal
+    start; the files go to RUN/eval/suite-<name> unless --out."""
 
     def __post_init__(self) -> None:
         """Range checks, each a one-line ValueError naming the option (sesac.checks)."""
@@ -96,8 +99,8 @@ class EvaluateArgs:
             if not (run / name).is_file():
                 why = " (is the run finished?)" if name == "policy.msgpack" else ""
                 raise ValueError(f"RUN must be a run folder of `sesac train`, got {str(run)!r}: it has no {name}{why}")
-        out = eval_dir(run, self.out)
-        option = "--out" if self.out is not None else "--out (default RUN/eval)"
+        out = eval_dir(run, self.out, self.suite)
+        option = "--out" if self.out is not None else f"--out (default {eval_dir(Path('RUN'), None, self.suite)})"
         check_out_dir(out, option)
         if not self.force:
             check_no_evaluation(out, option)
@@ -111,9 +114,12 @@ class EvaluationExistsError(ValueError):
     """The output folder already holds an evaluation (nothing is overwritten without ``force``)."""
 
 
-def eval_dir(run_dir: Path, out: str | Path | None) -> Path:
-    """The folder an evaluation of ``run_dir`` writes to: ``out``, or ``run_dir/eval``."""
-    return Path(out) if out is not None else Path(run_dir) / "eval"
+def eval_dir(run_dir: Path, out: str | Path | None, suite: str | None = None) -> Path:
+    """The folder an evaluation of ``run_dir`` writes to: ``out``, or ``run_dir/eval`` (a suite's:
+    ``run_dir/eval/suite-<name>``)."""
+    if out is not None:
+        return Path(out)
+    return Path(run_dir) / "eval" if suite is None else Path(run_dir) / "eval" / f"suite-{suite}"
 
 
 def check_no_evaluation(out_dir: Path, option: str = "--out") -> None:
@@ -243,6 +249,12 @@ def evaluate(
 
 def evaluate_cli(args: EvaluateArgs) -> int:
     """``sesac evaluate``: print success rate and score statistics; the exit code."""
+    if args.suite is not None:
+        from sesac.suites import evaluate_suite, print_suite
+
+        r = evaluate_suite(args.run_dir, args.suite, args.episodes, out=eval_dir(args.run_dir, args.out, args.suite))
+        print_suite(r, f"{r['mission']} {r['method']} seed {r['seed']}")
+        return 0
     r = evaluate(args.run_dir, args.episodes, args.seed, out=args.out, force=args.force)
     print(
         f"{r['episodes']} episodes: success rate {r['success_rate']:.0%}, score mean {r['mean_score']:.2f} "

@@ -97,6 +97,9 @@ class FlyArgs:
     """agent decision rate [Hz]"""
     sim_hz: int = 120
     """simulation rate [Hz]"""
+    suite: Literal["nominal", "randomized", "wind"] | None = None
+    """fly a held-out suite of starts (sesac.suites; --seed plays no part) under the final goal,
+    and write its success map, instead of episodes from the nominal start"""
 
     def __post_init__(self) -> None:
         """Range checks, each a one-line ValueError naming the option (sesac.checks)."""
@@ -106,8 +109,10 @@ class FlyArgs:
 
     @property
     def out_dir(self) -> Path:
-        """The output folder: ``--out``, or runs/fly/<mission>-<policy>."""
-        return Path(self.out) if self.out is not None else Path("runs") / "fly" / f"{self.mission}-{self.policy}"
+        """The output folder: ``--out``, or runs/fly/<mission>-<policy>[-<suite>]."""
+        if self.out is not None:
+            return Path(self.out)
+        return Path("runs") / "fly" / "-".join([self.mission, self.policy] + ([self.suite] if self.suite else []))
 
     def validate(self) -> None:
         """Checks that need the file system or the JSBSim data; ``sesac fly`` runs them first."""
@@ -129,6 +134,9 @@ def fly(args: FlyArgs) -> int:
 
     def act(obs, info):
         return pilot.act(obs, info) if args.policy == "scripted" else pilot.act(obs)
+
+    if args.suite is not None:
+        return _fly_suite(args, env, act, getattr(pilot, "reset", None), out)
 
     records = []
     for k in range(args.episodes):
@@ -161,5 +169,18 @@ def fly(args: FlyArgs) -> int:
     }
     (out / "summary.json").write_text(json.dumps(summary, indent=2) + "\n")
     print(f"wrote {png}, {acmi}, {out / 'trajectory.npz'} and {out / 'summary.json'}")
+    env.close()
+    return 0
+
+
+def _fly_suite(args: FlyArgs, env: gym.Env, act: Act, on_reset, out: Path) -> int:
+    import sesac.envs
+    from sesac.suites import fly_suite, print_suite, suite_episodes, summarize_suite, write_suite
+
+    episodes = suite_episodes(args.mission, args.suite, args.episodes)
+    outcomes = fly_suite(env, act, episodes, sesac.envs.final_criterion(args.mission), on_reset=on_reset)
+    summary = {"mission": args.mission, "policy": args.policy, "suite": args.suite} | summarize_suite(outcomes)
+    summary["files"] = write_suite(outcomes, summary, out, f"{args.mission} {args.policy} pilot, {args.suite} suite")
+    print_suite(summary, f"{args.mission} {args.policy} pilot")
     env.close()
     return 0

@@ -46,7 +46,7 @@ class PursuitGains:
     """aileron (roll-rate command) per rad of bank error"""
     roll_damping: float = 0.3
     """aileron per rad/s of roll rate"""
-    pitch_per_gamma: float = 2.0
+    pitch_per_gamma: float = 3.0
     """elevator (g command) per rad of flight-path error; negative elevator pulls"""
     pitch_damping: float = 1.0
     """elevator per rad/s of pitch rate"""
@@ -66,7 +66,7 @@ class PursuitPilot:
         gains: PursuitGains = PursuitGains(),
         *,
         throttle: float = 0.0,
-        lead_behind_km: float = 1.2,
+        lead_behind_km: float = 1.6,
         lead_above_km: float = 0.15,
         chase_speed_mps: float = 150.0,
     ) -> None:

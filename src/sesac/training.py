@@ -86,6 +86,8 @@ CSV_COLUMNS = (
 CHECKPOINT = Path("checkpoints") / "latest.npz"
 IGNORED_CONFIG_KEYS = ("out", "progress")
 """Settings that may differ between the parts of a resumed run."""
+ADDED_SETTINGS = {"starts": "nominal", "wind": "none"}
+"""Settings newer than some run folders, with the value a folder without them was made with."""
 
 
 class ConfigMismatchError(ValueError):
@@ -113,7 +115,8 @@ def make_env(cfg: TrainConfig):
     """The mission's environment with the run's simulation settings."""
     import sesac.envs
 
-    return sesac.envs.make(cfg.mission, agent_hz=cfg.agent_hz, sim_hz=cfg.sim_hz, aircraft=cfg.aircraft)
+    return sesac.envs.make(cfg.mission, agent_hz=cfg.agent_hz, sim_hz=cfg.sim_hz, aircraft=cfg.aircraft,
+                           starts=cfg.starts, wind=cfg.wind)
 
 
 def config_dict(cfg: TrainConfig) -> dict[str, Any]:
@@ -158,7 +161,7 @@ def check_config(run_dir: Path, cfg: TrainConfig) -> dict[str, Any]:
     configuration.
     """
     saved = read_saved_config(run_dir)
-    old, new = _flatten(saved), _flatten(config_dict(cfg))
+    old, new = ADDED_SETTINGS | _flatten(saved), _flatten(config_dict(cfg))
     ignored = set(IGNORED_CONFIG_KEYS)
     if isinstance(old.get("episodes"), int) and cfg.episodes > old["episodes"]:
         ignored.add("episodes")

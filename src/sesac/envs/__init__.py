@@ -7,10 +7,12 @@ import dataclasses
 
 import gymnasium as gym
 
-from sesac.envs.config import FlightConfig, MtcmConfig, PamConfig
+from sesac.envs.config import FlightConfig, MtcmConfig, PamConfig, config_with
 from sesac.envs.criteria import MtcmCriterion, PamCriterion
 from sesac.envs.mtcm import TargetChaseEnv
 from sesac.envs.pam import PrecisionApproachEnv
+from sesac.envs.starts import STARTS, WINDS, ChaseStart, Start, StartRanges, start_ranges
+from sesac.sim.simulation import InitialCondition, Weather
 
 ENV_IDS = {"pam": "sesac/PrecisionApproach-v0", "mtcm": "sesac/TargetChase-v0"}
 """Mission name -> registered Gymnasium id."""
@@ -25,14 +27,15 @@ def _check_mission(mission: str) -> None:
 
 
 def default_config(mission: str, **overrides) -> FlightConfig:
-    """The mission's configuration with some fields replaced, e.g. ``agent_hz=10``."""
+    """The mission's configuration with some fields replaced, e.g. ``agent_hz=10``.
+
+    Besides the config's own fields (:class:`PamConfig`, :class:`MtcmConfig`), it takes the
+    fields of its :class:`~sesac.sim.simulation.InitialCondition` by name (``altitude_ft=22_000``),
+    and ``starts`` and ``wind`` by name (``starts="randomized"``, ``wind="light"``; see
+    :func:`start_ranges`) or ``starts`` as :class:`StartRanges`.
+    """
     _check_mission(mission)
-    cls = _CONFIGS[mission]
-    names = {f.name for f in dataclasses.fields(cls)}
-    unknown = sorted(set(overrides) - names)
-    if unknown:
-        raise ValueError(f"unknown {mission} setting(s) {unknown}; known: {sorted(names)}")
-    return cls(**overrides)
+    return config_with(_CONFIGS[mission], **overrides)
 
 
 def final_criterion(mission: str) -> PamCriterion | MtcmCriterion:
@@ -57,6 +60,14 @@ _register()
 
 __all__ = [
     "ENV_IDS",
+    "STARTS",
+    "WINDS",
+    "ChaseStart",
+    "InitialCondition",
+    "Start",
+    "StartRanges",
+    "Weather",
+    "start_ranges",
     "FlightConfig",
     "MtcmConfig",
     "MtcmCriterion",

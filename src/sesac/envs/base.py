@@ -2,19 +2,21 @@
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from typing import Any
 
 import gymnasium as gym
 import numpy as np
 
-from sesac.envs.config import FlightConfig
+from sesac.envs.config import FlightConfig, config_with
 from sesac.envs.criteria import Criterion
 from sesac.envs.observation import FrameWindow, frame, observation_bounds
+from sesac.envs.starts import Start
 from sesac.envs.rewards import FAILURE_REWARD, failure_reason
 from sesac.sim.geometry import RelativeGeometry, relative_geometry
 from sesac.sim.properties import SANITY_PROPERTIES
-from sesac.sim.simulation import FT_TO_M, AircraftState, Simulation
+from sesac.sim.simulation import AircraftState, InitialCondition, Simulation
 
 ACTION_LOW = np.array([-1.0, -1.0, 0.0, -1.0], dtype=np.float32)
 ACTION_HIGH = np.array([1.0, 1.0, 1.0, 1.0], dtype=np.float32)
@@ -27,12 +29,31 @@ class FlightEnv(gym.Env):
     Subclasses implement :meth:`_make_target`, :meth:`_mission_step` and set ``reward_terms``.
     """
 
-    metadata = {"render_modes": []}
+    metadata = {"render_modes": ["rgb_array"], "render_fps": 5}
     reward_terms: tuple[str, ...] = ()
     mission: str = ""
 
-    def __init__(self, config: FlightConfig, simulation: Simulation | None = None) -> None:
+    config_class: type[FlightConfig] = FlightConfig
+
+    def __init__(
+        self,
+        config: FlightConfig | None = None,
+        simulation: Simulation | None = None,
+        render_mode: str | None = None,
+        **settings: Any,
+    ) -> None:
         super().__init__()
+        if settings:
+            if config is not None:
+                raise ValueError(f"pass either config or settings {sorted(settings)}, not both")
+            config = config_with(self.config_class, **settings)
+        config = config if config is not None else self.config_class()
+        if not isinstance(config, self.config_class):
+            raise TypeError(f"{type(self).__name__} takes a {self.config_class.__name__}, got {type(config).__name__}")
+        if render_mode not in (None, *self.metadata["render_modes"]):
+            raise ValueError(f"render_mode must be None or one of {self.metadata['render_modes']}, got {render_mode!r}")
+        self.render_mode = render_mode
+        self._track: list[tuple] = []
         self.config = config
         self._criterion: Criterion = config.criterion  # type: ignore[attr-defined]
         # ``simulation`` lets tests drive the env with a scripted stand-in for JSBSim.
@@ -44,8 +65,10 @@ class FlightEnv(gym.Env):
         self._steps_per_action = config.sim_steps_per_action
         self._max_steps = config.max_steps
         self._dt_s = 1.0 / config.agent_hz
-        self._target_alt_m = config.target_altitude_ft * FT_TO_M
-        self.target = self._make_target()
+        self._nominal: Start = config.nominal_start  # type: ignore[attr-defined]
+        self._start_fields = frozenset(f.name for f in dataclasses.fields(self._nominal))
+        self._start = self._nominal
+        self.target = self._make_target(self._nominal)
         self._steps = 0
         self._time_s = 0.0
         self._state: AircraftState | None = None
@@ -65,8 +88,14 @@ class FlightEnv(gym.Env):
             raise TypeError(f"{type(self).__name__} takes a {expected.__name__}, got {type(criterion).__name__}")
         self._criterion = criterion
 
+    @property
+    def start(self) -> Start:
+        """The start of the current episode (the nominal one before the first reset)."""
+        return self._start
+
     # --- mission hooks ----------------------------------------------------------------------------
-    def _make_target(self):
+    def _make_target(self, start: Start):
+        """The target of an episode that begins at ``start``."""
         raise NotImplementedError
 
     def _mission_reset(self) -> None:
@@ -87,19 +116,49 @@ class FlightEnv(gym.Env):
 
     # --- gymnasium API ----------------------------------------------------------------------------
     def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None):
-        """Trim the aircraft at the initial condition and fill the window with the first frame.
+        """Trim the aircraft at the episode's start and fill the window with the first frame.
 
-        ``options``: ``{"criterion": c}`` puts the success criterion ``c`` in force from this
-        episode on (the way a curriculum tightens the goal)."""
+        The start is drawn from ``config.starts`` with the env's generator (the nominal start,
+        drawing nothing, by default). ``options`` override it for this episode:
+
+        - ``{"start": s}``: a whole :class:`~sesac.envs.starts.Start` of the mission;
+        - any field of it by name, e.g. ``{"altitude_ft": 22_000.0, "wind_speed_kts": 20.0}``;
+        - ``{"criterion": c}``: the success criterion in force from this episode on (the way a
+          curriculum tightens the goal).
+        """
         super().reset(seed=seed)
         options = dict(options or {})
         criterion = options.pop("criterion", None)
+        start = options.pop("start", None)
+        fields = {name: options.pop(name) for name in list(options) if name in self._start_fields}
         if options:
-            raise ValueError(f"unknown reset option(s) {sorted(options)}; known: ['criterion']")
+            known = ["criterion", "start", *sorted(self._start_fields)]
+            raise ValueError(f"unknown reset option(s) {sorted(options)}; known: {known}")
+        if start is not None and type(start) is not type(self._nominal):
+            raise TypeError(f"{type(self).__name__} takes a {type(self._nominal).__name__} start, got {type(start).__name__}")
         if criterion is not None:
             self.set_criterion(criterion)
-        # JSBSim's own random numbers follow the environment's generator.
-        self.sim.reset(self.config.initial, seed=int(self.np_random.integers(0, 2**31 - 1)))
+        # JSBSim's own random numbers follow the environment's generator; drawn first, so that
+        # the fixed start draws exactly what it always did.
+        sim_seed = int(self.np_random.integers(0, 2**31 - 1))
+        if start is None:
+            start = self.config.starts.sample(self._nominal, self.np_random)  # type: ignore[attr-defined]
+        if fields:
+            start = dataclasses.replace(start, **fields)
+        start.check_above(self.config.altitude_floor_km)
+        self._start = start
+        ic = dataclasses.replace(
+            self.config.initial,
+            altitude_ft=start.altitude_ft,
+            true_airspeed_kts=start.true_airspeed_kts,
+            heading_deg=self.config.initial.heading_deg + start.heading_offset_deg,
+        )
+        if start == self._nominal:
+            self.sim.reset(ic, seed=sim_seed)
+        else:
+            # A varied start trims a freshly loaded model, so it depends on nothing before it.
+            self.sim.reset(ic, seed=sim_seed, weather=start.weather, fresh=True)
+        self.target = self._make_target(start)
         self._steps = 0
         self._time_s = 0.0
         self._mission_reset()
@@ -107,6 +166,8 @@ class FlightEnv(gym.Env):
         self._geometry = self._relative(self._state, 0.0)
         obs = self._window.reset(frame(self._state, self._geometry))
         self._needs_reset = False
+        if self.render_mode is not None:
+            self._track = [(self._state.position_enu_m, self.target.position(0.0))]
         return obs, self._info(self._state, self._geometry)
 
     def step(self, action):
@@ -157,6 +218,8 @@ class FlightEnv(gym.Env):
                     terms["failure"] = FAILURE_REWARD
             obs = self._window.push(frame(state, geometry))
         self._state, self._geometry = state, geometry
+        if self.render_mode is not None:
+            self._track.append((state.position_enu_m, self.target.position(self._time_s)))
 
         terminated = success or bool(failure)
         truncated = not terminated and self._steps >= self._max_steps
@@ -173,6 +236,14 @@ class FlightEnv(gym.Env):
             info["diverged"] = diverged
             self._needs_reset = True
         return obs, reward, terminated, truncated, info
+
+    def render(self):
+        """``rgb_array``: a (480, 480, 3) uint8 top view of the episode's tracks so far; else None."""
+        if self.render_mode != "rgb_array":
+            return None
+        from sesac.viz.frame import track_frame
+
+        return track_frame(self._track, self.mission, self._criterion, self._time_s)
 
     # --- helpers ----------------------------------------------------------------------------------
     def _relative(self, state: AircraftState, t_s: float) -> RelativeGeometry:

@@ -2,9 +2,12 @@
 
 from __future__ import annotations
 
+import dataclasses
 from dataclasses import dataclass, field
+from typing import ClassVar
 
 from sesac.envs.criteria import MtcmCriterion, PamCriterion
+from sesac.envs.starts import ChaseStart, Start, StartRanges, start_ranges, with_wind
 from sesac.sim.simulation import InitialCondition
 
 
@@ -56,20 +59,38 @@ class FlightConfig:
 class PamConfig(FlightConfig):
     """Precision approach mission: reach a fixed point near the ground (the paper's §4.1.1)."""
 
+    mission_name: ClassVar[str] = "pam"
+
     target_distance_km: float = 7.8
     """horizontal distance from the start to the target, along the initial heading [km]"""
     criterion: PamCriterion = field(default_factory=PamCriterion)
     """success criterion at the start (a curriculum may change it while the env lives)"""
+    starts: StartRanges = field(default_factory=StartRanges)
+    """ranges the episode's start is drawn from (default: the nominal start above, every episode)"""
 
     def __post_init__(self) -> None:
         super().__post_init__()
         if not self.target_distance_km > 0.0:
             raise ValueError(f"target_distance_km must be positive, got {self.target_distance_km!r}")
+        if not self.starts.fixed:
+            self.starts.check(self.nominal_start, self.altitude_floor_km)
+
+    @property
+    def nominal_start(self) -> Start:
+        """The start the settings above describe (the paper's)."""
+        return Start(
+            altitude_ft=self.initial.altitude_ft,
+            true_airspeed_kts=self.initial.true_airspeed_kts,
+            target_distance_km=self.target_distance_km,
+            target_altitude_ft=self.target_altitude_ft,
+        )
 
 
 @dataclass(frozen=True)
 class MtcmConfig(FlightConfig):
     """Moving-target chasing mission: get and stay behind a circling aircraft (the paper's §4.1.2)."""
+
+    mission_name: ClassVar[str] = "mtcm"
 
     max_time_s: float = 180.0
     """time limit of an episode [s] (about 1.2 laps of the target's circle)"""
@@ -85,6 +106,22 @@ class MtcmConfig(FlightConfig):
     """the target's initial course relative to the agent's initial heading [deg]"""
     criterion: MtcmCriterion = field(default_factory=MtcmCriterion)
     """success criterion at the start (a curriculum may change it while the env lives)"""
+    starts: StartRanges = field(default_factory=StartRanges)
+    """ranges the episode's start is drawn from (default: the nominal start above, every episode)"""
+
+    @property
+    def nominal_start(self) -> ChaseStart:
+        """The start the settings above describe (the paper's)."""
+        return ChaseStart(
+            altitude_ft=self.initial.altitude_ft,
+            true_airspeed_kts=self.initial.true_airspeed_kts,
+            target_distance_km=self.target_distance_km,
+            target_altitude_ft=self.target_altitude_ft,
+            target_speed_kts=self.target_speed_kts,
+            target_radius_km=self.target_radius_km,
+            target_turn=self.target_turn,
+            target_course_offset_deg=self.target_heading_offset_deg,
+        )
 
     def __post_init__(self) -> None:
         super().__post_init__()
@@ -96,3 +133,23 @@ class MtcmConfig(FlightConfig):
             raise ValueError(f"target_speed_kts must be non-negative, got {self.target_speed_kts!r}")
         if self.target_turn not in ("left", "right"):
             raise ValueError(f"target_turn must be 'left' or 'right', got {self.target_turn!r}")
+        if not self.starts.fixed:
+            self.starts.check(self.nominal_start, self.altitude_floor_km)
+
+
+def config_with(cls: type[FlightConfig], **overrides) -> FlightConfig:
+    """A mission config of class ``cls`` with fields replaced by keyword (see ``sesac.envs.default_config``)."""
+    mission = cls.mission_name
+    names = {f.name for f in dataclasses.fields(cls)}
+    initial_names = {f.name for f in dataclasses.fields(InitialCondition)}
+    known = names | initial_names | {"wind"}
+    unknown = sorted(set(overrides) - known)
+    if unknown:
+        raise ValueError(f"unknown {mission} setting(s) {unknown}; known: {sorted(known)}")
+    initial = {k: overrides.pop(k) for k in list(overrides) if k in initial_names}
+    if initial:
+        overrides["initial"] = dataclasses.replace(overrides.get("initial", InitialCondition()), **initial)
+    starts = overrides.pop("starts", "nominal")
+    if not isinstance(starts, StartRanges):
+        starts = start_ranges(mission, starts)
+    return cls(starts=with_wind(starts, overrides.pop("wind", "none")), **overrides)

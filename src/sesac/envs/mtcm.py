@@ -9,7 +9,8 @@ from sesac.envs.config import MtcmConfig
 from sesac.envs.rewards import MTCM_CONE_REWARD, distance_reward, in_chase_cone, los_reward
 from sesac.envs.target import CirclingTarget
 from sesac.sim.geometry import RelativeGeometry
-from sesac.sim.simulation import KT_TO_MPS, AircraftState
+from sesac.envs.starts import ChaseStart
+from sesac.sim.simulation import FT_TO_M, KT_TO_MPS, AircraftState
 
 
 class TargetChaseEnv(FlightEnv):
@@ -49,20 +50,22 @@ class TargetChaseEnv(FlightEnv):
     reward_terms = ("distance", "los", "cone", "failure")
     mission = "mtcm"
 
-    def __init__(self, config: MtcmConfig | None = None, simulation=None) -> None:
-        self._hold = 0
-        super().__init__(config or MtcmConfig(), simulation)
+    config_class = MtcmConfig
 
-    def _make_target(self) -> CirclingTarget:
-        cfg = self.config
-        heading = math.radians(cfg.initial.heading_deg)
-        d = cfg.target_distance_km * 1000.0
+    def __init__(self, config: MtcmConfig | None = None, simulation=None, render_mode: str | None = None, **settings) -> None:
+        self._hold = 0
+        super().__init__(config, simulation, render_mode, **settings)
+
+    def _make_target(self, start: ChaseStart) -> CirclingTarget:
+        bearing_deg = self.config.initial.heading_deg
+        bearing = math.radians(bearing_deg)
+        d = start.target_distance_km * 1000.0
         return CirclingTarget(
-            start_enu_m=(d * math.sin(heading), d * math.cos(heading), self._target_alt_m),
-            heading_deg=cfg.initial.heading_deg + cfg.target_heading_offset_deg,
-            speed_mps=cfg.target_speed_kts * KT_TO_MPS,
-            radius_m=cfg.target_radius_km * 1000.0,
-            turn=cfg.target_turn,
+            start_enu_m=(d * math.sin(bearing), d * math.cos(bearing), start.target_altitude_ft * FT_TO_M),
+            heading_deg=bearing_deg + start.heading_offset_deg + start.target_course_offset_deg,
+            speed_mps=start.target_speed_kts * KT_TO_MPS,
+            radius_m=start.target_radius_km * 1000.0,
+            turn=start.target_turn,
         )
 
     def _relabel_record(self, previous: RelativeGeometry, geometry: RelativeGeometry, terms: dict[str, float],

@@ -9,7 +9,8 @@ from sesac.envs.config import PamConfig
 from sesac.envs.rewards import PAM_SUCCESS_REWARD, distance_reward, pam_success
 from sesac.envs.target import FixedTarget
 from sesac.sim.geometry import RelativeGeometry, segment_closest_distance
-from sesac.sim.simulation import AircraftState
+from sesac.envs.starts import Start
+from sesac.sim.simulation import FT_TO_M, AircraftState
 
 
 class PrecisionApproachEnv(FlightEnv):
@@ -48,13 +49,15 @@ class PrecisionApproachEnv(FlightEnv):
     reward_terms = ("distance", "success", "failure")
     mission = "pam"
 
-    def __init__(self, config: PamConfig | None = None, simulation=None) -> None:
-        super().__init__(config or PamConfig(), simulation)
+    config_class = PamConfig
 
-    def _make_target(self) -> FixedTarget:
-        heading = math.radians(self.config.initial.heading_deg)
-        d = self.config.target_distance_km * 1000.0
-        return FixedTarget((d * math.sin(heading), d * math.cos(heading), self._target_alt_m))
+    def __init__(self, config: PamConfig | None = None, simulation=None, render_mode: str | None = None, **settings) -> None:
+        super().__init__(config, simulation, render_mode, **settings)
+
+    def _make_target(self, start: Start) -> FixedTarget:
+        bearing = math.radians(self.config.initial.heading_deg)
+        d = start.target_distance_km * 1000.0
+        return FixedTarget((d * math.sin(bearing), d * math.cos(bearing), start.target_altitude_ft * FT_TO_M))
 
     def _relabel_record(self, previous: RelativeGeometry, geometry: RelativeGeometry, terms: dict[str, float],
                         fails: bool, diverged: bool):

@@ -26,6 +26,7 @@ from concurrent.futures import ProcessPoolExecutor, as_completed
 from concurrent.futures.process import BrokenProcessPool
 from dataclasses import dataclass
 from pathlib import Path
+from typing import Literal
 
 from sesac.checks import check_out_dir
 from sesac.config import PAPER_METHODS
@@ -71,6 +72,10 @@ class CompareArgs:
     """None: local process pool; "local": start a local Ray; otherwise a Ray address ("auto", "ray://host:10001")."""
     tau: float | None = None
     """Override: Polyak factor of every SAC-family run (unset: the paper's 1e-4; PPO has none)."""
+    starts: Literal["nominal", "randomized"] = "nominal"
+    """Where every run's episodes start (see ``sesac train --starts``)."""
+    wind: Literal["none", "light", "moderate"] = "none"
+    """Weather of every run's episodes (see ``sesac train --wind``)."""
 
     def validate(self) -> None:
         """Every check of :func:`parse_grid`, and a writable ``--out``; ``sesac compare`` runs them first."""
@@ -88,6 +93,8 @@ class RunSpec:
     episodes: int
     run_dir: Path
     tau: float | None = None
+    starts: str = "nominal"
+    wind: str = "none"
 
     @property
     def name(self) -> str:
@@ -119,12 +126,15 @@ class Grid:
     episodes: int
     out: Path
     tau: float | None = None
+    starts: str = "nominal"
+    wind: str = "none"
 
     @property
     def runs(self) -> tuple[RunSpec, ...]:
         """Every run, seed-major: all methods' first seed come first, so a partial grid is balanced."""
         return tuple(
-            RunSpec(self.mission, m, s, self.episodes, run_dir(self.out, self.mission, m, s), self.tau)
+            RunSpec(self.mission, m, s, self.episodes, run_dir(self.out, self.mission, m, s), self.tau,
+                    self.starts, self.wind)
             for s in self.seeds
             for m in self.methods
         )
@@ -179,7 +189,8 @@ def parse_grid(args: CompareArgs) -> Grid:
     if args.tau is not None and not 0.0 < args.tau <= 1.0:
         raise GridError(f"--tau must be in (0, 1], got {args.tau}")
     # Absolute, so that a Ray worker (whose working directory is not ours) writes the same folder.
-    return Grid(mission, tuple(methods), tuple(seeds), args.episodes, Path(args.out).absolute(), args.tau)
+    return Grid(mission, tuple(methods), tuple(seeds), args.episodes, Path(args.out).absolute(), args.tau,
+                args.starts, args.wind)
 
 
 def prepare_grid(grid: Grid) -> None:
@@ -218,6 +229,8 @@ def train_run(spec: RunSpec) -> None:
         progress=False,
         # PPO has no Polyak factor: its runs keep the preset's configuration.
         tau=spec.tau if spec.method != "ppo" else None,
+        starts=spec.starts,
+        wind=spec.wind,
     )
     train(cfg)
 

@@ -79,6 +79,45 @@ class InitialCondition:
             raise ValueError(f"true_airspeed_kts must be positive, got {self.true_airspeed_kts!r}")
 
 
+@dataclass(frozen=True)
+class Weather:
+    """The air the aircraft flies through: a steady wind and JSBSim's MIL-F-8785C turbulence."""
+
+    wind_speed_kts: float = 0.0
+    """steady wind speed [kt], the same at every altitude"""
+    wind_from_deg: float = 0.0
+    """direction the wind blows from [deg], clockwise from true north (a 270 wind blows east)"""
+    turbulence_severity: int = 0
+    """JSBSim's ``milspec`` severity index: 0 none, 3 light, 4 moderate, 6 severe (0 to 7)"""
+
+    def __post_init__(self) -> None:
+        if not self.wind_speed_kts >= 0.0:
+            raise ValueError(f"wind_speed_kts must be non-negative, got {self.wind_speed_kts!r}")
+        if not math.isfinite(self.wind_from_deg):
+            raise ValueError(f"wind_from_deg must be finite, got {self.wind_from_deg!r}")
+        if int(self.turbulence_severity) != self.turbulence_severity or not 0 <= self.turbulence_severity <= 7:
+            raise ValueError(f"turbulence_severity must be an integer from 0 to 7, got {self.turbulence_severity!r}")
+
+    @property
+    def calm(self) -> bool:
+        """No wind and no turbulence."""
+        return self.wind_speed_kts == 0.0 and self.turbulence_severity == 0
+
+    @property
+    def wind_enu_mps(self) -> tuple[float, float, float]:
+        """The air's velocity over the ground (east, north, up) [m/s]."""
+        toward = math.radians(self.wind_from_deg + 180.0)
+        speed = self.wind_speed_kts * KT_TO_MPS
+        return (speed * math.sin(toward), speed * math.cos(toward), 0.0)
+
+
+WIND_RAMP_S = 3.0
+"""A steady wind rises from calm to its speed over this many seconds after the start."""
+
+CALM = Weather()
+"""No wind, no turbulence: the paper's air."""
+
+
 class AircraftState(NamedTuple):
     """The aircraft's state in the project's units: metres, m/s, radians, rad/s."""
 
@@ -108,14 +147,22 @@ class Simulation:
             raise ValueError(f"unknown aircraft {aircraft!r}; the JSBSim data has: {', '.join(known)}")
         self.aircraft = aircraft
         self.sim_hz = sim_hz
+        self._root = root
+        self._load()
+
+    def _load(self) -> None:
         with _quiet_stdout():
-            self._fdm = jsbsim.FGFDMExec(root, None)
+            self._fdm = jsbsim.FGFDMExec(self._root, None)
             self._fdm.set_debug_level(0)
-            loaded = self._fdm.load_model(aircraft)
+            loaded = self._fdm.load_model(self.aircraft)
         if not loaded:
-            raise ValueError(f"JSBSim could not load aircraft {aircraft!r}")
-        self._fdm.set_dt(1.0 / sim_hz)
+            raise ValueError(f"JSBSim could not load aircraft {self.aircraft!r}")
+        self._fdm.set_dt(1.0 / self.sim_hz)
         self._initialized = False
+        self._stale = False
+        self._wind_fps = (0.0, 0.0)
+        self._wind_ramp_steps = 1
+        self._wind_step = 1
         self._lat0_rad = 0.0
         self._lon0_rad = 0.0
         self._m_per_rad_lat = 1.0
@@ -132,11 +179,32 @@ class Simulation:
     def __setitem__(self, name: str, value: float) -> None:
         self._fdm[name] = value
 
-    def reset(self, ic: InitialCondition, seed: int = 0) -> None:
-        """Put the aircraft at ``ic``, engine running, gear up, and trim it.
+    def reset(self, ic: InitialCondition, seed: int = 0, weather: Weather = CALM, *, fresh: bool = False) -> None:
+        """Put the aircraft at ``ic``, engine running, gear up, in ``weather``, and trim it.
+
+        A trim starts from the state the previous one left, so its result differs in the last
+        bits with the history of starts. A repeated start reproduces itself bit for bit, which
+        the fixed start relies on. ``fresh=True`` loads the model afresh and trims once, so the
+        result depends on ``ic`` and ``weather`` alone: varied starts need that to be
+        reproducible (it costs about 30 ms more). Wind or turbulence needs ``fresh=True``.
 
         Raises ``RuntimeError`` if JSBSim cannot trim the aircraft there.
         """
+        if fresh:
+            self._load()
+            self._apply_ic(ic, seed)
+            if not self._fdm.run_ic():
+                raise RuntimeError("JSBSim failed to apply the initial condition")
+            self._start_and_trim(ic)
+            self._apply_weather(weather)
+            self._set_origin()
+            # The next plain reset starts from a new model, like a new environment's first one.
+            self._stale = True
+            return
+        if not weather.calm:
+            raise ValueError("a start in wind or turbulence needs fresh=True (its trim must not depend on history)")
+        if self._stale:
+            self._load()
         fdm = self._fdm
         if not self._initialized:
             self._apply_ic(ic, seed)
@@ -151,6 +219,10 @@ class Simulation:
                 self._reset_and_trim(ic, seed)
             self._initialized = True
         self._reset_and_trim(ic, seed)
+        self._set_origin()
+
+    def _set_origin(self) -> None:
+        fdm = self._fdm
         lat0 = math.radians(fdm[prop.lat_geod_deg.name])
         self._lat0_rad = lat0
         self._lon0_rad = math.radians(fdm[prop.lon_gc_deg.name])
@@ -172,6 +244,25 @@ class Simulation:
         # The trim starts from the current commands: start it from the same ones every time.
         for p in prop.ACTION_PROPERTIES:
             fdm[p.name] = 0.0
+
+    def _apply_weather(self, weather: Weather) -> None:
+        # The trim is in calm air; the steady wind then rises over WIND_RAMP_S. JSBSim's own
+        # initial wind (ic/vw-*) fails to trim or leaves a sideslip, and a wind switched on at
+        # once would be a step gust of its full speed.
+        fdm = self._fdm
+        self._wind_fps = tuple(v / FT_TO_M for v in weather.wind_enu_mps[:2])
+        self._wind_ramp_steps = max(1, int(round(WIND_RAMP_S * self.sim_hz)))
+        self._wind_step = 0 if weather.wind_speed_kts > 0.0 else self._wind_ramp_steps
+        if weather.turbulence_severity > 0:
+            fdm["atmosphere/turb-type"] = 3  # ttMilspec: MIL-F-8785C Dryden spectra
+            fdm["atmosphere/turbulence/milspec/severity"] = float(weather.turbulence_severity)
+            fdm["atmosphere/turbulence/milspec/windspeed_at_20ft_AGL-fps"] = weather.wind_speed_kts * KT_TO_MPS / FT_TO_M
+
+    def _ramp_wind(self) -> None:
+        self._wind_step += 1
+        share = self._wind_step / self._wind_ramp_steps
+        self._fdm["atmosphere/wind-east-fps"] = share * self._wind_fps[0]
+        self._fdm["atmosphere/wind-north-fps"] = share * self._wind_fps[1]
 
     def _reset_and_trim(self, ic: InitialCondition, seed: int) -> None:
         self._apply_ic(ic, seed)
@@ -200,6 +291,8 @@ class Simulation:
         run = self._fdm.run
         try:
             for _ in range(sim_steps):
+                if self._wind_step < self._wind_ramp_steps:
+                    self._ramp_wind()
                 if not run():
                     return False
         except Exception:  # a diverged model can make JSBSim throw; the env reports it as a failure
