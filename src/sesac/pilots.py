@@ -69,6 +69,7 @@ class PursuitPilot:
         lead_behind_km: float = 1.6,
         lead_above_km: float = 0.15,
         chase_speed_mps: float = 150.0,
+        track_steering: bool = True,
     ) -> None:
         if mission not in ("pam", "mtcm"):
             raise ValueError(f"unknown mission {mission!r}; choose pam or mtcm")
@@ -78,6 +79,7 @@ class PursuitPilot:
         self.lead_behind_km = lead_behind_km
         self.lead_above_km = lead_above_km
         self.chase_speed_mps = chase_speed_mps
+        self.track_steering = track_steering
         self.reset()
 
     def reset(self) -> None:
@@ -123,7 +125,10 @@ class PursuitPilot:
         g = self.gains
         # Close in, the line of sight turns fast: raise the gains as the aim point nears.
         boost = 1.0 + 1.0 / max(0.2, math.sqrt(dx * dx + dy * dy + dz * dz))
-        heading_error = wrap_angle(aim_heading - psi)
+        # Steer the ground track, not the nose: in a crosswind they differ by the drift angle, which
+        # the body velocities (over the ground) give: the sideways part turned level by the bank.
+        drift = math.atan2(v * math.cos(phi) - w * math.sin(phi), u) if self.track_steering else 0.0
+        heading_error = wrap_angle(aim_heading - psi - drift)
         bank_cmd = _clip(boost * g.bank_per_heading * heading_error, g.max_bank_rad)
         aileron = _clip(g.roll_per_bank * (bank_cmd - phi) - g.roll_damping * p)
         # In a bank, more pull is needed to hold the flight path; divide by cos(bank), bounded.
