@@ -19,6 +19,7 @@ from __future__ import annotations
 import argparse
 
 import gymnasium as gym
+import numpy as np
 
 import sesac.envs  # noqa: F401  (registers sesac/PrecisionApproach-v0 and sesac/TargetChase-v0)
 
@@ -27,7 +28,8 @@ def make_env(starts: str = "nominal") -> gym.Env:
     """The mission env, flattened and with a symmetric action box."""
     env = gym.make("sesac/PrecisionApproach-v0", starts=starts)
     env = gym.wrappers.FlattenObservation(env)
-    return gym.wrappers.RescaleAction(env, min_action=-1.0, max_action=1.0)
+    ones = np.ones(env.action_space.shape, np.float32)
+    return gym.wrappers.RescaleAction(env, min_action=-ones, max_action=ones)
 
 
 def main() -> None:

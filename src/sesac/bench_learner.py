@@ -1,4 +1,4 @@
-"""Learner speed: our jitted SAC update against Stable-Baselines3's SAC, in the same process.
+"""Learner speed: our jitted SAC update against Stable-Baselines3's SAC and sbx's, in one process.
 
 Both sides take gradient steps of SAC with batch 128 and hidden layers [128, 64, 32, 32] (SELU),
 including the sampling of a batch from their own replay buffer, on one CPU thread each (XLA's
@@ -6,8 +6,8 @@ intra-op threads off; ``torch.set_num_threads(1)``). The networks are
 the same on both sides of each pair (see below).
 The two are timed in alternating rounds and the report gives both rates and their ratio.
 
-SB3 and PyTorch are optional (``pip install torch==2.13.0 stable-baselines3``); without them the
-SB3 side is skipped. Also measured: environment steps per second of a whole short training run
+SB3, PyTorch and sbx are optional (the ``bench`` extra); without them their side is skipped. sbx
+(SB3's SAC in JAX, jitted over its gradient steps like ours) runs on the flattened window only. Also measured: environment steps per second of a whole short training run
 (acting, storing, updating) on a real mission, when the environments are importable.
 The SB3 side is measured twice: with its default ``FlattenExtractor`` and with the same Eq. (4)
 encoder as a features extractor, so each ratio compares the same network.
@@ -145,6 +145,47 @@ class _SB3:
         self.model.train(gradient_steps=n, batch_size=BATCH)
 
 
+class _SBX:
+    """sbx (Stable-Baselines3 in JAX): its SAC on the flattened window, the same MLP and batch."""
+
+    def __init__(self, n_transitions: int, seed: int) -> None:
+        import flax.linen as nn
+        import gymnasium as gym
+        from sbx import SAC
+        from stable_baselines3.common.logger import configure
+
+        class _Env(gym.Env):
+            observation_space = gym.spaces.Box(-np.inf, np.inf, (OBS_SHAPE[0] * OBS_SHAPE[1],), np.float32)
+            action_space = gym.spaces.Box(np.array([-1, -1, 0, -1], np.float32), np.ones(4, np.float32))
+
+            def reset(self, *, seed=None, options=None):
+                return np.zeros(self.observation_space.shape, np.float32), {}
+
+            def step(self, action):
+                return np.zeros(self.observation_space.shape, np.float32), 0.0, False, False, {}
+
+        self.model = SAC(
+            "MlpPolicy", _Env(), learning_rate=1e-3, buffer_size=n_transitions + 10, batch_size=BATCH, tau=1e-4,
+            gamma=0.99, learning_starts=0, policy_kwargs=dict(net_arch=list(HIDDEN), activation_fn=nn.selu),
+            seed=seed,
+        )
+        self.model.set_logger(configure(None, []))
+        rng = np.random.default_rng(seed)
+        buf = self.model.replay_buffer
+        flat = OBS_SHAPE[0] * OBS_SHAPE[1]
+        for _ in range(n_transitions):
+            buf.add(rng.normal(size=(1, flat)).astype(np.float32), rng.normal(size=(1, flat)).astype(np.float32),
+                    rng.uniform(-1, 1, (1, ACTION_DIM)).astype(np.float32), rng.normal(size=1).astype(np.float32),
+                    np.zeros(1), [{}])
+        self.run(100)  # compiles its update loop for this many steps
+
+    def run(self, n: int) -> None:
+        import jax
+
+        self.model.train(gradient_steps=n, batch_size=BATCH)
+        jax.block_until_ready(self.model.policy.actor_state.params)
+
+
 def _rate(side, seconds: float, chunk: int = 100) -> tuple[int, float]:
     n, t0 = 0, time.perf_counter()
     while time.perf_counter() - t0 < seconds:
@@ -189,6 +230,11 @@ def bench_learner(seconds: float = 5.0, *, n_transitions: int = 20_000, seed: in
         sb3_error = None
     except ImportError as e:
         sb3_error = f"{type(e).__name__}: {e}"
+    try:
+        sides["sbx_flat"] = _SBX(n_transitions, seed)
+        sbx_error = None
+    except ImportError as e:
+        sbx_error = f"{type(e).__name__}: {e}"
     totals = {name: [0, 0.0] for name in sides}
     for _ in range(2):
         for name, side in sides.items():
@@ -217,6 +263,14 @@ def bench_learner(seconds: float = 5.0, *, n_transitions: int = 20_000, seed: in
                               "torch_threads": torch.get_num_threads()}
     else:
         result["sb3_skipped"] = sb3_error
+    if "sbx_flat" in sides:
+        import sbx
+
+        result["sbx_updates_per_s"] = rate["sbx_flat"]
+        result["ratio_ours_over_sbx"] = rate["ours_flat"] / rate["sbx_flat"]
+        result.setdefault("versions", {})["sbx"] = sbx.__version__
+    else:
+        result["sbx_skipped"] = sbx_error
     if training_run:
         try:
             result["training_run"] = bench_training_run()
