@@ -13,7 +13,8 @@ import yaml
 
 import sesac.training as training
 from sesac.config import TrainConfig
-from sesac.evaluation import evaluate, first_convergent_episode, summarize_episodes
+from sesac.evaluation import evaluate
+from sesac.metrics import first_convergent_episode, load_episodes, summarize
 from sesac.training import CSV_COLUMNS, CheckpointError, ConfigMismatchError, train
 from sesac.viz.trajectory import Trajectory
 from tests.toy_env import ToyReachEnv
@@ -200,7 +201,7 @@ def test_summary_has_entire_and_final_goal_parts(tmp_path):
         w.writerow(CSV_COLUMNS)
         for ep, (score, ok, fg) in enumerate([(-100, 0, 0), (500, 1, 0), (500, 1, 1), (-50, 0, 1), (505, 1, 1)]):
             w.writerow([ep, score, ok, int(score >= 490), 10, 0, fg] + [""] * (len(CSV_COLUMNS) - 7))
-    s = summarize_episodes(path)
+    s = summarize(load_episodes(path))
     assert (s["episodes"], s["successes"], s["min_score"], s["max_score"]) == (5, 3, -100, 505)
     assert s["final_goal_first_episode"] == 2
     assert (s["final_goal"]["episodes"], s["final_goal"]["successes"]) == (3, 2)

@@ -24,6 +24,8 @@ PAPER_METHODS = ("ppo", "sac", "sac-p", "sac-pc", "sesac")
 METHODS = (*PAPER_METHODS, "sesac-plus")
 """Every preset: the paper's five and ours (``sesac-plus``: SeSAC with a working τ and criterion
 relabeling; docs/DESIGN.md lists each deviation with the ablation behind it)."""
+SUCCESS_SCORE = 490.0
+"""R_s (Table 4): an episode with score >= R_s counts as a success for the algorithms."""
 
 
 @dataclass(frozen=True)
@@ -154,7 +156,7 @@ class AgentConfig:
     """Start at the initial goal and tighten it step by step (SeSAC); else the final goal."""
     gamma: float = 0.99
     """Discount (not in the paper)."""
-    success_score: float = 490.0
+    success_score: float = SUCCESS_SCORE
     """R_s: an episode with score >= R_s counts as a success for the algorithms (Table 4)."""
     network: NetworkConfig = field(default_factory=NetworkConfig)
     """Network sizes."""

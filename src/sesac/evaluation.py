@@ -1,12 +1,4 @@
-"""Metrics of a run (SPEC section 7, the paper's Tables 5 and 6) and ``sesac evaluate``.
-
-:func:`summarize_episodes` reads ``episodes.csv`` and gives the table figures: minimum, maximum
-and mean score, cumulative successes, the first convergent episode; for a curriculum run also the
-"final goal" part (episodes from the first one with the final goal in force).
-
-First convergent episode (Eq. 7): the paper's inequality ``sum_{i=0}^{50} (R_{t-i} - R_s) <
-R_s / 2`` holds for every failing run, so it is read as the first episode t whose last 51 scores
-satisfy ``sum (R_{t-i} - R_s) > -R_s / 2``: their mean is within R_s / 102 of R_s, or above.
+"""``sesac evaluate``: fly a run's final policy.
 
 :func:`evaluate` flies a run's final policy deterministically (``tanh`` of the mean) under the
 final goal and writes a trajectory plot and a Tacview ACMI file of its first episode.
@@ -14,7 +6,6 @@ final goal and writes a trajectory plot and a Tacview ACMI file of its first epi
 
 from __future__ import annotations
 
-import csv
 import json
 import math
 from dataclasses import dataclass, fields
@@ -25,48 +16,6 @@ import numpy as np
 import tyro
 
 from sesac.checks import check_out_dir, require
-from sesac.experiments.metrics import first_convergent_episode
-
-def _stats(scores: np.ndarray, successes: np.ndarray, success_score: float, start: int = 0) -> dict[str, Any]:
-    """Figures of ``scores[start:]``; the convergence window may reach back before ``start``."""
-    part = scores[start:]
-    if len(part) == 0:
-        return {"episodes": 0, "min_score": None, "max_score": None, "mean_score": None, "successes": 0,
-                "first_convergent_episode": None}
-    return {
-        "episodes": int(len(part)),
-        "min_score": float(part.min()),
-        "max_score": float(part.max()),
-        "mean_score": float(part.mean()),
-        "successes": int(successes.sum()),
-        "first_convergent_episode": first_convergent_episode(scores, success_score=success_score, start=start),
-    }
-
-
-def summarize_episodes(path: str | Path, success_score: float = 490.0) -> dict[str, Any]:
-    """Table 5/6 figures of one run's ``episodes.csv`` ("entire" at the top, then ``final_goal``).
-
-    ``successes`` counts mission successes (``is_success``); ``score_successes`` counts
-    score >= R_s (the algorithms' test) and ``success_disagreements`` how often the two differ.
-    """
-    with open(path, newline="") as f:
-        rows = list(csv.DictReader(f))
-    scores = np.array([float(r["score"]) for r in rows])
-    is_success = np.array([int(r["is_success"]) for r in rows], bool)
-    score_success = np.array([int(r["score_success"]) for r in rows], bool)
-    final_goal = np.array([int(r["final_goal"]) for r in rows], bool)
-    out = _stats(scores, is_success, success_score)
-    out["score_successes"] = int(score_success.sum())
-    out["success_disagreements"] = int((is_success != score_success).sum())
-    first_final = int(np.argmax(final_goal)) if final_goal.any() else None
-    out["final_goal_first_episode"] = first_final
-    if first_final is None:
-        out["final_goal"] = _stats(scores[:0], is_success[:0], success_score)
-    else:
-        ok = is_success[first_final:] & final_goal[first_final:]
-        out["final_goal"] = _stats(scores, ok, success_score, start=first_final)
-    return out
-
 
 # ---- sesac evaluate -------------------------------------------------------------------------------
 @dataclass(frozen=True)

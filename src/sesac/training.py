@@ -48,6 +48,7 @@ from sesac.agents import make_learner
 from sesac.agents.networks import to_env_action
 from sesac.config import TrainConfig, to_dict
 from sesac.curriculum import Schedule, StepwiseCurriculum
+from sesac.metrics import load_episodes, summarize
 
 __all__ = [
     "TrainConfig", "train", "train_cli", "episode_seed", "CSV_COLUMNS", "ConfigMismatchError", "CheckpointError",
@@ -353,8 +354,6 @@ def train(
     """
     from tensorboardX import SummaryWriter
 
-    from sesac.evaluation import summarize_episodes
-
     run_dir = Path(cfg.out)
     agent_cfg = cfg.agent
     ckpt_path = run_dir / CHECKPOINT
@@ -479,7 +478,7 @@ def train(
     import flax.serialization
 
     (run_dir / "policy.msgpack").write_bytes(flax.serialization.to_bytes(learner.actor_params))
-    summary = summarize_episodes(run_dir / "episodes.csv", agent_cfg.success_score)
+    summary = summarize(load_episodes(run_dir / "episodes.csv"), agent_cfg.success_score)
     summary.update(
         {
             "finished": True,

@@ -11,7 +11,7 @@ import yaml
 
 from sesac.experiments.grid import CompareArgs, parse_grid, run_grid
 from sesac.experiments.layout import run_dir
-from sesac.experiments.metrics import SPLIT_FINAL, load_episodes, split_metrics
+from sesac.metrics import SPLIT_FINAL, load_episodes, split_metrics
 from sesac.experiments.report import ReportArgs, collect_runs, identical_runs, report_cli
 from tests.experiments.exp_fakes import fake_run
 
@@ -69,7 +69,7 @@ def test_table_rows_match_the_metrics_of_each_run(full_report):
         ]
         assert len(row) == 1
         row = row.iloc[0]
-        assert row.score_mean == pytest.approx(m.score_mean) and row.successes == m.successes
+        assert row.score_mean == pytest.approx(m.mean_score) and row.successes == m.successes
         assert row.final_goal_episode == m.first_episode + 1 == EPISODES // 2 + 1  # 1-based
     mean = table[(table.method == "sac") & (table.source == "mean")].iloc[0]
     seeds = table[(table.method == "sac") & (table.source == "seed")]

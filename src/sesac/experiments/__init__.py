@@ -2,7 +2,6 @@
 
 Modules:
 
-- :mod:`sesac.experiments.metrics`: per-run metrics of Tables 5 and 6 and the bootstrap interval.
 - :mod:`sesac.experiments.paper`: the paper's own figures, printed beside ours.
 - :mod:`sesac.experiments.grid`: ``sesac compare``, one training run per (method, seed).
 - :mod:`sesac.experiments.report`: ``sesac report``, tables (Markdown, CSV) and figures of a grid.

@@ -9,8 +9,8 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-#: Episodes per run in the paper.
 PAPER_EPISODES = 3000
+"""Episodes per run in the paper."""
 
 
 @dataclass(frozen=True)
@@ -23,11 +23,11 @@ class PaperRow:
 
     method: str
     split: str
-    score_min: float
-    score_max: float
-    score_mean: float
+    min_score: float
+    max_score: float
+    mean_score: float
     successes: int
-    first_convergent: int | None = None
+    first_convergent_episode: int | None = None
     first_convergent_reported: bool = False
     final_goal_episode: int | None = None
 
@@ -54,8 +54,8 @@ MTCM_ROWS: tuple[PaperRow, ...] = (
 
 PAPER_TABLES: dict[str, tuple[PaperRow, ...]] = {"pam": PAM_ROWS, "mtcm": MTCM_ROWS}
 
-#: Table number of each mission in the paper.
 TABLE_NUMBER: dict[str, int] = {"pam": 5, "mtcm": 6}
+"""Table number of each mission in the paper."""
 
 
 def paper_row(mission: str, method: str, split: str = "entire") -> PaperRow | None:

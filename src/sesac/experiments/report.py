@@ -46,7 +46,7 @@ from sesac.experiments.layout import (
     read_run_config,
     run_dir,
 )
-from sesac.experiments.metrics import (
+from sesac.metrics import (
     DEFAULT_RESAMPLES,
     SPLIT_ENTIRE,
     SPLIT_FINAL,
@@ -213,7 +213,8 @@ def _read_run(grid_dir: Path, mission: str, method: str, seed: int, n_expected: 
 
 # --- tables ---------------------------------------------------------------------------------------
 
-# Metrics aggregated over seeds, in table order: (key, header).
+# The columns of the tables' CSV files, a published format (results/*/report/): _seed_values maps
+# the metrics' names onto them.
 METRICS = (
     ("score_min", "min score"),
     ("score_max", "max score"),
@@ -250,13 +251,14 @@ def _one_based(episode: int | None) -> float:
 
 
 def _seed_values(m: SplitMetrics) -> dict[str, float]:
-    """A run's metrics as table numbers; episode numbers 1-based, NaN where there is none."""
+    """A run's metrics as table numbers (the columns of METRICS); episode numbers 1-based, NaN
+    where there is none."""
     return {
-        "score_min": m.score_min,
-        "score_max": m.score_max,
-        "score_mean": m.score_mean,
+        "score_min": m.min_score,
+        "score_max": m.max_score,
+        "score_mean": m.mean_score,
         "successes": float(m.successes),
-        "first_convergent": _one_based(m.first_convergent),
+        "first_convergent": _one_based(m.first_convergent_episode),
         "final_goal_episode": _one_based(m.first_episode) if m.split == SPLIT_FINAL else math.nan,
     }
 
@@ -299,10 +301,10 @@ def build_rows(mr: MissionRuns, args: ReportArgs) -> list[dict]:
                         "runs": 1,
                         "episodes": m.episodes,
                         **_seed_values(m),
-                        "converged_runs": int(m.first_convergent is not None),
+                        "converged_runs": int(m.first_convergent_episode is not None),
                         "success_rate": m.success_rate,
                         "score_successes": m.score_successes,
-                        "success_mismatches": m.mismatches,
+                        "success_mismatches": m.success_disagreements,
                     }
                 )
             rows.append({**base, **_mean_row(method, split, per_seed, args, mr.mission)})
@@ -316,16 +318,16 @@ def build_rows(mr: MissionRuns, args: ReportArgs) -> list[dict]:
                         "source": "paper",
                         "runs": 1,
                         "episodes": PAPER_EPISODES,
-                        "score_min": p.score_min,
-                        "score_max": p.score_max,
-                        "score_mean": p.score_mean,
+                        "score_min": p.min_score,
+                        "score_max": p.max_score,
+                        "score_mean": p.mean_score,
                         "successes": float(p.successes),
-                        "first_convergent": float(p.first_convergent) if p.first_convergent else math.nan,
+                        "first_convergent": float(p.first_convergent_episode) if p.first_convergent_episode else math.nan,
                         "final_goal_episode": float(p.final_goal_episode)
                         if (p.final_goal_episode and split == SPLIT_FINAL)
                         else math.nan,
                         "converged_runs": (
-                            int(p.first_convergent is not None) if p.first_convergent_reported else None
+                            int(p.first_convergent_episode is not None) if p.first_convergent_reported else None
                         ),
                         "success_rate": p.successes / PAPER_EPISODES,
                     }
@@ -356,8 +358,8 @@ def _mean_row(method: str, split: str, per_seed: list[SplitMetrics], args: Repor
         row["episodes"] = int(np.mean([m.episodes for m in per_seed]))
         row["success_rate"] = float(np.mean([m.success_rate for m in per_seed if m.episodes] or [math.nan]))
         row["score_successes"] = float(np.mean([m.score_successes for m in per_seed]))
-        row["success_mismatches"] = int(sum(m.mismatches for m in per_seed))
-        row["converged_runs"] = sum(m.first_convergent is not None for m in per_seed)
+        row["success_mismatches"] = int(sum(m.success_disagreements for m in per_seed))
+        row["converged_runs"] = sum(m.first_convergent_episode is not None for m in per_seed)
         if split == SPLIT_FINAL:
             row["reached_runs"] = sum(m.first_episode is not None for m in per_seed)
     for key, _ in METRICS:

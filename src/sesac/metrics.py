@@ -1,8 +1,10 @@
-"""Metrics of Tables 5 and 6 over one run's episode log, and the bootstrap interval over seeds.
+"""Metrics of one run's episode log: the figures of Tables 5 and 6, and intervals over seeds.
 
-Pure functions of a ``pandas.DataFrame`` with the columns of ``episodes.csv``
-(docs/INTERFACES.md). Episode indices are the log's, 0-based; the report adds 1 to print the
-paper's 1-based "episode number".
+One set of names serves every reader: ``summary.json`` (:func:`summarize`), ``sesac report``
+(:func:`split_metrics`) and the tests. The functions are pure: they take a ``pandas.DataFrame``
+with the columns of ``episodes.csv`` (docs/INTERFACES.md), as :func:`check_episodes` returns it.
+Episode indices are the log's, 0-based; the report adds 1 to print the paper's 1-based
+"episode number".
 
 First convergent episode (the paper's Eq. 7, read as SPEC section 7 says): the first episode t
 with a full window of 51 scores (t >= 50) such that ``sum_{i=0}^{50} (R_{t-i} - R_s) > -R_s / 2``,
@@ -24,23 +26,24 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 import pandas as pd
 
-#: The success threshold R_s of both missions (score >= R_s is the algorithms' success test).
-SUCCESS_SCORE = 490.0
-#: Episodes in the convergence window of Eq. (7): i = 0..50.
+from sesac.config import SUCCESS_SCORE
+
 CONVERGENCE_WINDOW = 51
-#: Resamples of the percentile bootstrap.
+"""Episodes in the convergence window of Eq. (7): i = 0..50."""
 DEFAULT_RESAMPLES = 10_000
+"""Resamples of the percentile bootstrap."""
 
 SPLIT_ENTIRE = "entire"
 SPLIT_FINAL = "final goal"
 SPLITS = (SPLIT_ENTIRE, SPLIT_FINAL)
 
-#: Columns this module needs from ``episodes.csv``.
 REQUIRED_COLUMNS = ("episode", "score", "is_success", "score_success", "final_goal")
+"""Columns this module needs from ``episodes.csv``."""
 
 
 def load_episodes(path: str | Path) -> pd.DataFrame:
@@ -99,20 +102,24 @@ def first_final_goal_episode(df: pd.DataFrame) -> int | None:
 class SplitMetrics:
     """Table 5/6 figures of one run over one split ("entire" or "final goal").
 
-    Episode indices (``first_episode``, ``first_convergent``) are 0-based; None where there is
-    none (a "final goal" split of a run that never reached it, a run that never converged).
+    Episode indices (``first_episode``, ``first_convergent_episode``) are 0-based; None where
+    there is none (a "final goal" split of a run that never reached it, a run that never
+    converged). The scores are NaN for an empty split.
     """
 
     split: str
     episodes: int
     first_episode: int | None
-    score_min: float
-    score_max: float
-    score_mean: float
+    min_score: float
+    max_score: float
+    mean_score: float
     successes: int
+    """Mission successes (``is_success``)."""
     score_successes: int
-    mismatches: int
-    first_convergent: int | None
+    """Episodes with score >= R_s (the algorithms' test)."""
+    success_disagreements: int
+    """Episodes where the two success tests differ."""
+    first_convergent_episode: int | None
 
     @property
     def success_rate(self) -> float:
@@ -152,14 +159,46 @@ def split_metrics(
         split=split,
         episodes=len(scores),
         first_episode=start,
-        score_min=math.nan if empty else float(scores.min()),
-        score_max=math.nan if empty else float(scores.max()),
-        score_mean=math.nan if empty else float(scores.mean()),
+        min_score=math.nan if empty else float(scores.min()),
+        max_score=math.nan if empty else float(scores.max()),
+        mean_score=math.nan if empty else float(scores.mean()),
         successes=successes,
         score_successes=int(part["score_success"].astype(int).sum()),
-        mismatches=int((part["is_success"].astype(int) != part["score_success"].astype(int)).sum()),
-        first_convergent=converged,
+        success_disagreements=int((part["is_success"].astype(int) != part["score_success"].astype(int)).sum()),
+        first_convergent_episode=converged,
     )
+
+
+def _figures(m: SplitMetrics) -> dict[str, Any]:
+    def score(x: float) -> float | None:
+        return None if math.isnan(x) else x
+
+    return {
+        "episodes": m.episodes,
+        "min_score": score(m.min_score),
+        "max_score": score(m.max_score),
+        "mean_score": score(m.mean_score),
+        "successes": m.successes,
+        "first_convergent_episode": m.first_convergent_episode,
+    }
+
+
+def summarize(df: pd.DataFrame, success_score: float = SUCCESS_SCORE) -> dict[str, Any]:
+    """The figures of ``summary.json``: the "entire" split at the top, then ``final_goal``.
+
+    ``successes`` counts mission successes (``is_success``); ``score_successes`` counts
+    score >= R_s (the algorithms' test) and ``success_disagreements`` how often the two differ.
+    Scores are None where a split is empty.
+    """
+    entire = split_metrics(df, SPLIT_ENTIRE, success_score=success_score)
+    final = split_metrics(df, SPLIT_FINAL, success_score=success_score)
+    return {
+        **_figures(entire),
+        "score_successes": entire.score_successes,
+        "success_disagreements": entire.success_disagreements,
+        "final_goal_first_episode": final.first_episode,
+        "final_goal": _figures(final),
+    }
 
 
 @dataclass(frozen=True)

@@ -8,7 +8,7 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from sesac.experiments.metrics import (
+from sesac.metrics import (
     SPLIT_ENTIRE,
     SPLIT_FINAL,
     bootstrap_ci,
@@ -54,22 +54,22 @@ def log() -> pd.DataFrame:
 def test_entire_split_hand_computed(log):
     m = split_metrics(log, SPLIT_ENTIRE, window=3)
     assert (m.episodes, m.first_episode) == (8, 0)
-    assert (m.score_min, m.score_max) == (-100.0, 505.0)
-    assert m.score_mean == pytest.approx(1878.0 / 8)
-    assert (m.successes, m.score_successes, m.mismatches) == (3, 4, 1)
+    assert (m.min_score, m.max_score) == (-100.0, 505.0)
+    assert m.mean_score == pytest.approx(1878.0 / 8)
+    assert (m.successes, m.score_successes, m.success_disagreements) == (3, 4, 1)
     assert m.success_rate == pytest.approx(3 / 8)
     # Windows of 3 minus 490 each: t=4 -> -525, t=5 -> -515, t=6 -> 10 + 15 + 8 = 33 > -245.
-    assert m.first_convergent == 6
+    assert m.first_convergent_episode == 6
 
 
 def test_final_goal_split_hand_computed(log):
     assert first_final_goal_episode(log) == 3
     m = split_metrics(log, SPLIT_FINAL, window=3)
     assert (m.episodes, m.first_episode) == (5, 3)
-    assert (m.score_min, m.score_max) == (-50.0, 505.0)
-    assert m.score_mean == pytest.approx(1473.0 / 5)
-    assert (m.successes, m.score_successes, m.mismatches) == (2, 3, 1)
-    assert m.first_convergent == 6
+    assert (m.min_score, m.max_score) == (-50.0, 505.0)
+    assert m.mean_score == pytest.approx(1473.0 / 5)
+    assert (m.successes, m.score_successes, m.success_disagreements) == (2, 3, 1)
+    assert m.first_convergent_episode == 6
 
 
 def test_final_goal_convergence_counts_from_the_final_goal_on():
@@ -77,15 +77,15 @@ def test_final_goal_convergence_counts_from_the_final_goal_on():
     # split's first convergent episode is the first passing one from 5 on.
     scores = [500.0] * 10
     df = check_episodes(episode_log(scores, final_goal=[0] * 5 + [1] * 5))
-    assert split_metrics(df, SPLIT_ENTIRE, window=3).first_convergent == 2
-    assert split_metrics(df, SPLIT_FINAL, window=3).first_convergent == 5
+    assert split_metrics(df, SPLIT_ENTIRE, window=3).first_convergent_episode == 2
+    assert split_metrics(df, SPLIT_FINAL, window=3).first_convergent_episode == 5
 
 
 def test_final_goal_split_of_a_run_that_never_reached_it():
     df = check_episodes(episode_log([500.0] * 5, final_goal=[0] * 5))
     m = split_metrics(df, SPLIT_FINAL, window=3)
-    assert m.episodes == 0 and m.first_episode is None and m.first_convergent is None
-    assert math.isnan(m.score_mean) and math.isnan(m.success_rate) and m.successes == 0
+    assert m.episodes == 0 and m.first_episode is None and m.first_convergent_episode is None
+    assert math.isnan(m.mean_score) and math.isnan(m.success_rate) and m.successes == 0
 
 
 def test_check_episodes(tmp_path):
