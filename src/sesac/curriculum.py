@@ -1,8 +1,6 @@
-"""The stepwise curriculum of SeSAC (Section 3.3, Algorithm 2, Table 4), and the episode hook.
+"""The stepwise curriculum of SeSAC (Section 3.3, Algorithm 2, Table 4).
 
-An :class:`EpisodeHook` is told each finished episode's score (Stable-Baselines3 callback
-style: the public ``on_episode_end`` calls the subclass's ``_on_episode_end``) and returns
-whether it changed something. :class:`StepwiseCurriculum` is one: after ``n_required``
+:class:`StepwiseCurriculum` is an :class:`~sesac.hooks.EpisodeHook`: after ``n_required``
 consecutive episodes with score >= R_s it moves one level toward the final goal and sets the new
 criterion on the environment; a non-success resets the count; at the final goal it stays.
 
@@ -20,29 +18,11 @@ from collections import deque
 from dataclasses import dataclass
 from typing import Any
 
-from sesac.config import CurriculumConfig
+from sesac.config import SUCCESS_SCORE, CurriculumConfig
 from sesac.envs.criteria import Criterion, MtcmCriterion, PamCriterion
+from sesac.hooks import EpisodeHook
 
 _DECIMALS = 9
-
-
-class EpisodeHook:
-    """Something the training loop tells about every finished episode."""
-
-    def on_episode_end(self, score: float) -> bool:
-        """Report an episode's score; returns True when the hook changed its state's effect."""
-        return self._on_episode_end(float(score))
-
-    def _on_episode_end(self, score: float) -> bool:
-        raise NotImplementedError
-
-    def state_dict(self) -> dict[str, Any]:
-        """Plain values that restore the hook (for checkpoints)."""
-        raise NotImplementedError
-
-    def load_state_dict(self, state: dict[str, Any]) -> None:
-        """Restore from :meth:`state_dict`."""
-        raise NotImplementedError
 
 
 def _n_steps(initial: float, final: float, step: float) -> int:
@@ -115,7 +95,7 @@ class StepwiseCurriculum(EpisodeHook):
     def __init__(
         self,
         schedule: Schedule,
-        success_score: float = 490.0,
+        success_score: float = SUCCESS_SCORE,
         *,
         enabled: bool = True,
         env=None,

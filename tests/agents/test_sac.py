@@ -12,7 +12,8 @@ import pytest
 from sesac.agents import sac
 from sesac.agents.buffers import ReplayBuffer
 from sesac.agents.networks import TemporalEncoder, to_env_action
-from sesac.agents.sac import CoolDownAlpha, SACLearner
+from sesac.agents.cool_down import CoolDownAlpha
+from sesac.agents.sac import SACLearner
 from sesac.config import preset
 from sesac.training import load_checkpoint, save_checkpoint
 

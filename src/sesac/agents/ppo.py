@@ -25,7 +25,7 @@ import optax
 
 from sesac.agents.checkpointing import core_checkpoint, core_restore
 from sesac.agents.networks import Actor, ValueNet, gaussian_log_prob
-from sesac.agents.sac import CoolDownAlpha
+from sesac.agents.cool_down import CoolDownAlpha
 from sesac.config import PPOConfig
 
 

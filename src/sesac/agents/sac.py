@@ -30,7 +30,7 @@ from sesac.agents.buffers import (
 )
 from sesac.agents.checkpointing import core_checkpoint, core_restore
 from sesac.agents.networks import Actor, TwinCritic, tanh_gaussian_sample
-from sesac.curriculum import EpisodeHook
+from sesac.agents.cool_down import CoolDownAlpha
 from sesac.agents.relabel import Relabeler, for_mission
 
 
@@ -269,54 +269,6 @@ def _sample_action(actor: Actor, actor_params, obs: jax.Array, key: jax.Array) -
     key, sub = jax.random.split(key)
     mean, log_std = actor.apply(actor_params, obs[None])
     return tanh_gaussian_sample(mean, log_std, sub)[0][0], key
-
-
-class CoolDownAlpha(EpisodeHook):
-    """Algorithm 1's cool-down: after ``threshold`` successes, alpha is fixed to ``alpha_cool``.
-
-    A success is an episode with score >= ``success_score``. ``mode="cumulative"`` counts every
-    success (Algorithm 1, the default); ``"consecutive"`` restarts the count at a non-success
-    (the paper's text). Once in force the cool-down stays: tuning never resumes. With
-    ``enabled=False`` the hook only counts.
-    """
-
-    def __init__(
-        self,
-        threshold: int = 50,
-        alpha_cool: float = 0.01,
-        success_score: float = 490.0,
-        *,
-        mode: str = "cumulative",
-        enabled: bool = True,
-    ) -> None:
-        if mode not in ("cumulative", "consecutive"):
-            raise ValueError(f"cool-down mode must be 'cumulative' or 'consecutive', got {mode!r}")
-        self.threshold = int(threshold)
-        self.alpha_cool = float(alpha_cool)
-        self.success_score = float(success_score)
-        self.mode = mode
-        self.enabled = bool(enabled)
-        self.n_successes = 0
-        self.frozen = False
-
-    def _on_episode_end(self, score: float) -> bool:
-        if score >= self.success_score:
-            self.n_successes += 1
-        elif self.mode == "consecutive":
-            self.n_successes = 0
-        if self.enabled and not self.frozen and self.n_successes >= self.threshold:
-            self.frozen = True
-            return True
-        return False
-
-    def state_dict(self) -> dict[str, Any]:
-        """Count and whether the cool-down is in force."""
-        return {"n_successes": self.n_successes, "frozen": self.frozen}
-
-    def load_state_dict(self, state: dict[str, Any]) -> None:
-        """Restore from :meth:`state_dict`."""
-        self.n_successes = int(state["n_successes"])
-        self.frozen = bool(state["frozen"])
 
 
 class SACLearner:
