@@ -15,9 +15,9 @@ from sesac.metrics import (
     check_episodes,
     first_convergent_episode,
     first_final_goal_episode,
-    load_episodes,
     split_metrics,
 )
+from sesac.run_folder import read_episodes
 from tests.experiments.exp_fakes import episode_log
 
 
@@ -98,7 +98,7 @@ def test_check_episodes(tmp_path):
     dup = pd.concat([df, episode_log([9.0], start=1)])
     assert check_episodes(dup)["score"].tolist() == [1.0, 9.0, 3.0]
     df.to_csv(tmp_path / "episodes.csv", index=False)
-    assert load_episodes(tmp_path / "episodes.csv")["score"].tolist() == [1.0, 2.0, 3.0]
+    assert read_episodes(tmp_path / "episodes.csv")["score"].tolist() == [1.0, 2.0, 3.0]
     with pytest.raises(ValueError, match="unknown split"):
         split_metrics(df, "middle")
 

@@ -11,11 +11,13 @@ import numpy as np
 import pytest
 import yaml
 
+import sesac.run_folder as run_folder
 import sesac.training as training
 from sesac.config import TrainConfig
 from sesac.evaluation import evaluate
-from sesac.metrics import first_convergent_episode, load_episodes, summarize
-from sesac.training import CSV_COLUMNS, CheckpointError, ConfigMismatchError, train
+from sesac.metrics import first_convergent_episode, summarize
+from sesac.run_folder import CSV_COLUMNS, CheckpointError, ConfigMismatchError, read_episodes
+from sesac.training import train
 from sesac.viz.trajectory import Trajectory
 from tests.toy_env import ToyReachEnv
 
@@ -201,7 +203,7 @@ def test_summary_has_entire_and_final_goal_parts(tmp_path):
         w.writerow(CSV_COLUMNS)
         for ep, (score, ok, fg) in enumerate([(-100, 0, 0), (500, 1, 0), (500, 1, 1), (-50, 0, 1), (505, 1, 1)]):
             w.writerow([ep, score, ok, int(score >= 490), 10, 0, fg] + [""] * (len(CSV_COLUMNS) - 7))
-    s = summarize(load_episodes(path))
+    s = summarize(read_episodes(path))
     assert (s["episodes"], s["successes"], s["min_score"], s["max_score"]) == (5, 3, -100, 505)
     assert s["final_goal_first_episode"] == 2
     assert (s["final_goal"]["episodes"], s["final_goal"]["successes"]) == (3, 2)
@@ -237,9 +239,9 @@ def test_checkpoint_of_another_layout_is_a_clear_error(tmp_path):
     with pytest.raises(RuntimeError, match="simulated crash"):
         train(cfg, env=_CrashAt(5))
     ckpt = cfg.out / "checkpoints" / "latest.npz"
-    arrays, meta = training.load_checkpoint(ckpt)
+    arrays, meta = run_folder.load_checkpoint(ckpt)
     del arrays["replay/frames"]
-    training.save_checkpoint(ckpt, arrays, meta)
+    run_folder.save_checkpoint(ckpt, arrays, meta)
     with pytest.raises(CheckpointError, match="does not fit this run"):
         train(cfg, env=toy())
     assert len(rows(cfg.out)) == 5  # episodes.csv untouched
@@ -373,7 +375,7 @@ def test_non_finite_losses_stop_the_run_cleanly_at_its_last_checkpoint(tmp_path,
     assert training.train_cli(cfg) == 3
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and "became non-finite" in err[0], err
-    _, meta = training.load_checkpoint(tmp_path / "run" / "checkpoints" / "latest.npz")  # intact and readable
+    _, meta = run_folder.load_checkpoint(tmp_path / "run" / "checkpoints" / "latest.npz")  # intact and readable
     assert f"the last checkpoint ({meta['episode']} episodes) is intact" in err[0], err
     assert meta["episode"] >= 1
 
@@ -383,7 +385,7 @@ def test_a_full_disk_stops_the_run_with_one_line_and_the_checkpoint_intact(tmp_p
 
     import sesac.training as training
 
-    real = training.save_checkpoint
+    real = run_folder.save_checkpoint
     calls = []
 
     def full_disk(path, arrays, meta):
@@ -392,12 +394,12 @@ def test_a_full_disk_stops_the_run_with_one_line_and_the_checkpoint_intact(tmp_p
             raise OSError(errno.ENOSPC, "No space left on device", str(path))
         real(path, arrays, meta)
 
-    monkeypatch.setattr(training, "save_checkpoint", full_disk)
+    monkeypatch.setattr(run_folder, "save_checkpoint", full_disk)
     monkeypatch.setattr(training, "make_env", lambda c: toy())
     cfg = cfg_for(tmp_path, method="sac", episodes=10)
     assert training.train_cli(cfg) == 4
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and "No space left on device" in err[0] and "last checkpoint (4 episodes) is intact" in err[0]
-    monkeypatch.setattr(training, "save_checkpoint", real)
+    monkeypatch.setattr(run_folder, "save_checkpoint", real)
     assert training.train_cli(cfg) == 0  # the cause is gone: it resumes and finishes
     assert len(rows(tmp_path / "run")) == 10

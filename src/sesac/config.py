@@ -13,17 +13,22 @@ from __future__ import annotations
 import dataclasses
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Literal
+from typing import Literal, get_args
 
 from sesac.checks import check_aircraft, check_out_dir, check_rates, finite, require
 
 Algorithm = Literal["sac", "ppo"]
 CoolDownMode = Literal["cumulative", "consecutive"]
-PAPER_METHODS = ("ppo", "sac", "sac-p", "sac-pc", "sesac")
+Mission = Literal["pam", "mtcm"]
+MISSIONS: tuple[str, ...] = get_args(Mission)
+"""The missions: precision approach (Table 5) and moving-target chase (Table 6)."""
+Method = Literal["ppo", "sac", "sac-p", "sac-pc", "sesac", "sesac-plus"]
+METHODS: tuple[str, ...] = get_args(Method)
+"""Every preset (the rows of Tables 5 and 6): the paper's five in its order, then ours
+(``sesac-plus``: SeSAC with a working τ and criterion relabeling; docs/DESIGN.md lists each
+deviation with the ablation behind it)."""
+PAPER_METHODS: tuple[str, ...] = METHODS[:5]
 """The paper's five methods, with the paper's settings (Tables 3 and 4)."""
-METHODS = (*PAPER_METHODS, "sesac-plus")
-"""Every preset: the paper's five and ours (``sesac-plus``: SeSAC with a working τ and criterion
-relabeling; docs/DESIGN.md lists each deviation with the ablation behind it)."""
 SUCCESS_SCORE = 490.0
 """R_s (Table 4): an episode with score >= R_s counts as a success for the algorithms."""
 
@@ -207,8 +212,6 @@ def to_dict(cfg) -> dict:
     return clean(dataclasses.asdict(cfg))
 
 
-Mission = Literal["pam", "mtcm"]
-Method = Literal["ppo", "sac", "sac-p", "sac-pc", "sesac", "sesac-plus"]
 UpdatesMode = Literal["episode", "step"]
 
 

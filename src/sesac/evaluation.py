@@ -8,7 +8,7 @@ from __future__ import annotations
 
 import json
 import math
-from dataclasses import dataclass, fields
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Annotated, Any
 
@@ -16,6 +16,7 @@ import numpy as np
 import tyro
 
 from sesac.checks import check_out_dir, require
+from sesac.run_folder import CONFIG_FILE, EVAL_DIR, POLICY_FILE, load_train_config, read_policy
 
 # ---- sesac evaluate -------------------------------------------------------------------------------
 @dataclass(frozen=True)
@@ -41,9 +42,9 @@ class EvaluateArgs:
     def validate(self) -> None:
         """Checks of the run folder and the output folder; ``sesac evaluate`` runs them first."""
         run = Path(self.run_dir)
-        for name in ("config.yaml", "policy.msgpack"):
+        for name in (CONFIG_FILE, POLICY_FILE):
             if not (run / name).is_file():
-                why = " (is the run finished?)" if name == "policy.msgpack" else ""
+                why = " (is the run finished?)" if name == POLICY_FILE else ""
                 raise ValueError(f"RUN must be a run folder of `sesac train`, got {str(run)!r}: it has no {name}{why}")
         out = eval_dir(run, self.out)
         option = "--out" if self.out is not None else "--out (default RUN/eval)"
@@ -62,7 +63,7 @@ class EvaluationExistsError(ValueError):
 
 def eval_dir(run_dir: Path, out: str | Path | None) -> Path:
     """The folder an evaluation of ``run_dir`` writes to: ``out``, or ``run_dir/eval``."""
-    return Path(out) if out is not None else Path(run_dir) / "eval"
+    return Path(out) if out is not None else Path(run_dir) / EVAL_DIR
 
 
 def check_no_evaluation(out_dir: Path, option: str = "--out") -> None:
@@ -75,22 +76,8 @@ def check_no_evaluation(out_dir: Path, option: str = "--out") -> None:
         )
 
 
-def load_train_config(run_dir: Path):
-    """The :class:`~sesac.config.TrainConfig` saved in ``run_dir/config.yaml``."""
-    import yaml
-
-    from sesac.config import TrainConfig
-
-    saved = yaml.safe_load((Path(run_dir) / "config.yaml").read_text())
-    names = {f.name for f in fields(TrainConfig)}
-    kwargs = {k: v for k, v in saved.items() if k in names}
-    kwargs["out"] = Path(kwargs["out"])
-    return TrainConfig(**kwargs)
-
-
 def load_policy(run_dir: Path, obs_shape: tuple[int, ...], action_dim: int):
     """(actor module, parameters) of ``run_dir/policy.msgpack``."""
-    import flax.serialization
     import jax
     import jax.numpy as jnp
 
@@ -101,8 +88,7 @@ def load_policy(run_dir: Path, obs_shape: tuple[int, ...], action_dim: int):
     actor = Actor(action_dim, tuple(net.hidden_sizes), net.encoder_channels, net.log_std_min, net.log_std_max,
                   state_dependent_std=agent.algorithm == "sac")
     template = actor.init(jax.random.PRNGKey(0), jnp.zeros((1, *obs_shape), jnp.float32))
-    params = flax.serialization.from_bytes(template, (Path(run_dir) / "policy.msgpack").read_bytes())
-    return actor, params
+    return actor, read_policy(run_dir, template)
 
 
 def evaluate(

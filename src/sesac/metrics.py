@@ -25,7 +25,6 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from pathlib import Path
 from typing import Any
 
 import numpy as np
@@ -44,17 +43,6 @@ SPLITS = (SPLIT_ENTIRE, SPLIT_FINAL)
 
 REQUIRED_COLUMNS = ("episode", "score", "is_success", "score_success", "final_goal")
 """Columns this module needs from ``episodes.csv``."""
-
-
-def load_episodes(path: str | Path) -> pd.DataFrame:
-    """Read an ``episodes.csv``, check its columns and return it sorted by episode.
-
-    A run resumed from a checkpoint may log an episode twice (the part after the checkpoint is
-    flown again); the later row wins. The remaining episodes must be 0, 1, ..., n-1.
-    """
-    path = Path(path)
-    df = pd.read_csv(path, keep_default_na=True)
-    return check_episodes(df, source=str(path))
 
 
 def check_episodes(df: pd.DataFrame, *, source: str = "episode log") -> pd.DataFrame:

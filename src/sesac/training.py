@@ -1,10 +1,8 @@
 """The episode loop of one training run: acting, learning, curriculum, logging, checkpoints.
 
 ``sesac train --mission pam --method sesac --episodes 3000 --seed 0 --out DIR`` runs
-:func:`train_cli`; :func:`train` is the library function. The run folder is the one described in
-docs/INTERFACES.md: ``config.yaml``, ``episodes.csv`` (flushed every episode), ``tb/``,
-``checkpoints/latest.npz``, ``trajectories/epNNNNN.npz``, ``policy.msgpack`` and, last,
-``summary.json``.
+:func:`train_cli`; :func:`train` is the library function. It writes the run folder through
+:mod:`sesac.run_folder` (docs/INTERFACES.md).
 
 Resume: the same command on a folder with a checkpoint continues from it, and the episodes after
 it are the same, bit for bit, as those of an uninterrupted run, because
@@ -20,17 +18,11 @@ checkpoint without a readable ``config.yaml`` or without ``episodes.csv`` (nothi
 The one setting that may change is ``episodes``, upward: the run, finished or not, goes on from
 its last checkpoint (a finished run's is at its last episode) to the new count. Ctrl-C finishes
 the episode in progress, writes a checkpoint and exits (a second Ctrl-C aborts at once).
-
-Checkpoints are ``.npz`` files (arrays; parameters as flax msgpack bytes; plain values as JSON
-bytes), written to a temporary file and moved into place with ``os.replace``. Nothing is pickled.
 """
 
 from __future__ import annotations
 
-import csv
-import json
 import math
-import os
 import signal
 import sys
 import threading
@@ -42,55 +34,19 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
-import yaml
 
 from sesac.agents import make_learner
 from sesac.agents.networks import to_env_action
-from sesac.config import TrainConfig, to_dict
+from sesac import run_folder
+from sesac.config import TrainConfig
 from sesac.curriculum import Schedule, StepwiseCurriculum
-from sesac.metrics import load_episodes, summarize
+from sesac.metrics import summarize
+from sesac.run_folder import CheckpointError, ConfigMismatchError
 
 __all__ = [
-    "TrainConfig", "train", "train_cli", "episode_seed", "CSV_COLUMNS", "ConfigMismatchError", "CheckpointError",
-    "NonFiniteError", "RunWriteError",
+    "TrainConfig", "train", "train_cli", "episode_seed", "ConfigMismatchError", "CheckpointError", "NonFiniteError",
+    "RunWriteError",
 ]
-
-CSV_COLUMNS = (
-    "episode",
-    "score",
-    "is_success",
-    "score_success",
-    "steps",
-    "level",
-    "final_goal",
-    "crit_radius_km",
-    "crit_distance_km",
-    "crit_angle_deg",
-    "alpha",
-    "alpha_frozen",
-    "n_successes",
-    "loss_critic",
-    "loss_actor",
-    "loss_alpha",
-    "replay_size",
-    "positive_size",
-    "env_steps",
-    "updates",
-    "wall_time_s",
-    "failure",
-    "q_mean",
-    "policy_entropy",
-    "positive_share",
-)
-"""Columns of ``episodes.csv``, in order (docs/INTERFACES.md)."""
-
-CHECKPOINT = Path("checkpoints") / "latest.npz"
-IGNORED_CONFIG_KEYS = ("out", "progress")
-"""Settings that may differ between the parts of a resumed run."""
-
-
-class ConfigMismatchError(ValueError):
-    """The run folder was made with another configuration, or its ``config.yaml`` cannot be read."""
 
 
 class NonFiniteError(FloatingPointError):
@@ -99,10 +55,6 @@ class NonFiniteError(FloatingPointError):
 
 class RunWriteError(OSError):
     """The run folder could not be written (a full disk, a read-only folder); the run stopped."""
-
-
-class CheckpointError(RuntimeError):
-    """A checkpoint cannot be read."""
 
 
 def episode_seed(seed: int, episode: int) -> int:
@@ -115,157 +67,6 @@ def make_env(cfg: TrainConfig):
     import sesac.envs
 
     return sesac.envs.make(cfg.mission, agent_hz=cfg.agent_hz, sim_hz=cfg.sim_hz, aircraft=cfg.aircraft)
-
-
-def config_dict(cfg: TrainConfig) -> dict[str, Any]:
-    """The resolved configuration as written to ``config.yaml``: the command's fields and ``agent``."""
-    d = to_dict(cfg)
-    d["agent"] = to_dict(cfg.agent)
-    return d
-
-
-def _flatten(d: dict, prefix: str = "") -> dict[str, Any]:
-    out = {}
-    for k, v in d.items():
-        if isinstance(v, dict):
-            out.update(_flatten(v, f"{prefix}{k}."))
-        else:
-            out[f"{prefix}{k}"] = v
-    return out
-
-
-def read_saved_config(run_dir: Path) -> dict[str, Any]:
-    """``run_dir/config.yaml`` as a mapping; :class:`ConfigMismatchError` if it is not one."""
-    path = run_dir / "config.yaml"
-    try:
-        saved = yaml.safe_load(path.read_text())
-    except (OSError, UnicodeDecodeError, yaml.YAMLError) as e:
-        raise ConfigMismatchError(
-            f"cannot read {path} ({type(e).__name__}), so the run cannot be checked against this command; "
-            "nothing was changed. Restore the file, or use another --out."
-        ) from e
-    if not isinstance(saved, dict):
-        raise ConfigMismatchError(
-            f"{path} is not a configuration (YAML mapping), so the run cannot be checked against this command; "
-            "nothing was changed. Restore the file, or use another --out."
-        )
-    return saved
-
-
-def check_config(run_dir: Path, cfg: TrainConfig) -> dict[str, Any]:
-    """Raise :class:`ConfigMismatchError` naming every field where ``config.yaml`` differs.
-
-    ``episodes`` may grow (a larger value extends the run), not shrink. Returns the saved
-    configuration.
-    """
-    saved = read_saved_config(run_dir)
-    old, new = _flatten(saved), _flatten(config_dict(cfg))
-    ignored = set(IGNORED_CONFIG_KEYS)
-    if isinstance(old.get("episodes"), int) and cfg.episodes > old["episodes"]:
-        ignored.add("episodes")
-    diffs = [
-        f"{k}: {old.get(k, '<missing>')!r} in config.yaml, {new.get(k, '<missing>')!r} now"
-        for k in sorted(set(old) | set(new))
-        if k not in ignored and old.get(k) != new.get(k)
-    ]
-    if diffs:
-        raise ConfigMismatchError(
-            f"{run_dir} was made with another configuration; use another --out or the same settings:\n  "
-            + "\n  ".join(diffs)
-        )
-    return saved
-
-
-def _check_run_folder(run_dir: Path, ckpt_path: Path) -> None:
-    """A checkpoint is resumed only beside the config.yaml and episodes.csv it belongs to (an
-    unreadable config.yaml is check_config's error, which train() calls next)."""
-    if not ckpt_path.exists():
-        return
-    if not (run_dir / "config.yaml").is_file():
-        raise ConfigMismatchError(
-            f"{run_dir} has a checkpoint but no config.yaml, so it cannot be checked against this command; "
-            "nothing was changed. Restore config.yaml, or use another --out."
-        )
-    if not (run_dir / "episodes.csv").is_file():
-        raise CheckpointError(
-            f"{run_dir} has a checkpoint but no episodes.csv, so the episodes before it are lost; "
-            "nothing was changed. Restore episodes.csv, or use another --out."
-        )
-
-
-def _extend(run_dir: Path, ckpt_path: Path, saved: dict[str, Any], episodes: int) -> None:
-    """Record a larger ``episodes`` in config.yaml; a finished run is reopened at its last checkpoint.
-
-    The reopened run is unfinished again: its summary.json and policy.msgpack go (the policy would
-    otherwise be evaluated as the run's final one); the end of the run writes both anew.
-    """
-    summary = run_dir / "summary.json"
-    if summary.exists():
-        if not ckpt_path.exists():
-            raise CheckpointError(
-                f"cannot extend {run_dir} to {episodes} episodes: it has no {CHECKPOINT} to continue from"
-            )
-        # summary.json goes first: a config.yaml saying N episodes beside a summary of fewer
-        # would make the next call return that summary as if the run were done.
-        summary.unlink()
-        (run_dir / "policy.msgpack").unlink(missing_ok=True)
-    saved = dict(saved, episodes=episodes)
-    tmp = run_dir / "config.yaml.tmp"
-    tmp.write_text(yaml.safe_dump(saved, sort_keys=False))
-    os.replace(tmp, run_dir / "config.yaml")
-
-
-# ---- checkpoints --------------------------------------------------------------------------------
-def save_checkpoint(path: Path, arrays: dict[str, np.ndarray], meta: dict[str, Any]) -> None:
-    """Write arrays and JSON-able ``meta`` atomically (temporary file, then ``os.replace``)."""
-    path.parent.mkdir(parents=True, exist_ok=True)
-    payload = dict(arrays)
-    payload["meta.json"] = np.frombuffer(json.dumps(meta).encode(), np.uint8)
-    tmp = path.with_name(path.name + ".tmp")
-    with open(tmp, "wb") as f:
-        np.savez_compressed(f, **payload)
-        f.flush()
-        os.fsync(f.fileno())
-    os.replace(tmp, path)
-
-
-def load_checkpoint(path: Path) -> tuple[dict[str, np.ndarray], dict[str, Any]]:
-    """Read a checkpoint written by :func:`save_checkpoint`; :class:`CheckpointError` if unreadable."""
-    try:
-        with np.load(path, allow_pickle=False) as z:
-            arrays = {k: z[k] for k in z.files}
-        meta = json.loads(arrays.pop("meta.json").tobytes().decode())
-    except Exception as e:  # any failure to read means the same thing to the user
-        raise CheckpointError(
-            f"cannot read checkpoint {path}: {type(e).__name__}: {e}. Nothing was deleted; "
-            "move the file away to restart the run from its beginning, or use another --out."
-        ) from e
-    return arrays, meta
-
-
-# ---- episodes.csv -------------------------------------------------------------------------------
-def _format(v: Any) -> str:
-    if v is None:
-        return ""
-    if isinstance(v, bool):
-        return str(int(v))
-    if isinstance(v, float):
-        return "" if math.isnan(v) else repr(v)
-    return str(v)
-
-
-def _truncate_csv(path: Path, n_rows: int) -> None:
-    """Keep the header and the first ``n_rows`` rows (the episodes the checkpoint knows)."""
-    with open(path, newline="") as f:
-        rows = list(csv.reader(f))
-    if not rows or tuple(rows[0]) != CSV_COLUMNS:
-        raise CheckpointError(f"{path} does not have the episodes.csv header; nothing was changed")
-    if len(rows) - 1 < n_rows:
-        raise CheckpointError(f"{path} has {len(rows) - 1} episodes, fewer than the checkpoint's {n_rows}")
-    tmp = path.with_name(path.name + ".tmp")
-    with open(tmp, "w", newline="") as f:
-        csv.writer(f).writerows(rows[: n_rows + 1])
-    os.replace(tmp, path)
 
 
 def _criterion_columns(criterion) -> dict[str, float | None]:
@@ -356,16 +157,16 @@ def train(
 
     run_dir = Path(cfg.out)
     agent_cfg = cfg.agent
-    ckpt_path = run_dir / CHECKPOINT
-    _check_run_folder(run_dir, ckpt_path)
-    if (run_dir / "config.yaml").exists():
-        saved = check_config(run_dir, cfg)
+    ckpt_path = run_dir / run_folder.CHECKPOINT_FILE
+    run_folder.check_resumable(run_dir)
+    if (run_dir / run_folder.CONFIG_FILE).exists():
+        saved = run_folder.check_config(run_dir, cfg)
         if cfg.episodes > saved["episodes"]:
-            _extend(run_dir, ckpt_path, saved, cfg.episodes)
-        elif (run_dir / "summary.json").exists():
-            return json.loads((run_dir / "summary.json").read_text())
+            run_folder.extend(run_dir, saved, cfg.episodes)
+        elif run_folder.is_finished(run_dir):
+            return run_folder.read_summary(run_dir)
     resume = ckpt_path.exists()
-    arrays, meta = load_checkpoint(ckpt_path) if resume else ({}, {})
+    arrays, meta = run_folder.load_checkpoint(ckpt_path) if resume else ({}, {})
     if resume:
         written = datetime.fromtimestamp(ckpt_path.stat().st_mtime).astimezone().isoformat(timespec="seconds")
         print(f"resuming {run_dir} at episode {meta.get('episode', '?')} of {cfg.episodes} (checkpoint of {written})",
@@ -401,13 +202,12 @@ def train(
                 f"checkpoint {ckpt_path} does not fit this run ({type(e).__name__}: {e}). Nothing was deleted; "
                 "move the file away to restart the run from its beginning, or use another --out."
             ) from e
-        _truncate_csv(run_dir / "episodes.csv", start)
+        run_folder.truncate_episodes(run_dir, start)
     else:
         run_dir.mkdir(parents=True, exist_ok=True)
-        (run_dir / "config.yaml").write_text(yaml.safe_dump(config_dict(cfg), sort_keys=False))
-        with open(run_dir / "episodes.csv", "w", newline="") as f:
-            csv.writer(f).writerow(CSV_COLUMNS)
-    (run_dir / "trajectories").mkdir(exist_ok=True)
+        run_folder.write_config(run_dir, cfg)
+        run_folder.start_episodes(run_dir)
+    (run_dir / run_folder.TRAJECTORIES_DIR).mkdir(exist_ok=True)
     t0 = time.perf_counter()
 
     def wall() -> float:
@@ -415,7 +215,7 @@ def train(
 
     def checkpoint(n_done: int) -> None:
         l_arrays, l_meta = learner.checkpoint()
-        save_checkpoint(
+        run_folder.save_checkpoint(
             ckpt_path,
             l_arrays,
             {
@@ -428,9 +228,8 @@ def train(
         )
 
     # purge_step drops events logged after the checkpoint by the interrupted part.
-    writer = SummaryWriter(str(run_dir / "tb"), purge_step=start)
-    csv_file = open(run_dir / "episodes.csv", "a", newline="")
-    rows = csv.writer(csv_file)
+    writer = SummaryWriter(str(run_dir / run_folder.TB_DIR), purge_step=start)
+    log = run_folder.EpisodeLog(run_dir)
     progress, task = _progress(cfg.progress, cfg.episodes, start, success_score=agent_cfg.success_score,
                                curriculum=agent_cfg.stepwise_curriculum, wall_before=wall_before)
     n_this_call = 0
@@ -446,8 +245,7 @@ def train(
             for ep in range(start, cfg.episodes):
                 row = _run_episode(env, learner, curriculum, cfg, ep, low, high)
                 row["wall_time_s"] = wall()
-                rows.writerow([_format(row[c]) for c in CSV_COLUMNS])
-                csv_file.flush()
+                log.append(row)
                 recent.append(row["score_success"])
                 _log_tb(writer, row, ep)
                 progress.update(task, advance=1, score=row["score"], rate=float(np.mean(recent)), level=curriculum.level)
@@ -468,17 +266,15 @@ def train(
             f"{stopped_here(ep)}. Free the space or fix the permissions, then run the same command to resume"
         ) from e
     finally:
-        csv_file.close()
+        log.close()
         writer.close()
         if own_env:
             env.close()
 
     if stopped:
         return {"finished": False, "episodes_done": start + n_this_call, "run_dir": str(run_dir)}
-    import flax.serialization
-
-    (run_dir / "policy.msgpack").write_bytes(flax.serialization.to_bytes(learner.actor_params))
-    summary = summarize(load_episodes(run_dir / "episodes.csv"), agent_cfg.success_score)
+    run_folder.write_policy(run_dir, learner.actor_params)
+    summary = summarize(run_folder.read_episodes(run_dir), agent_cfg.success_score)
     summary.update(
         {
             "finished": True,
@@ -492,9 +288,7 @@ def train(
             "env_steps_per_s": learner.env_steps / max(wall(), 1e-9),
         }
     )
-    tmp = run_dir / "summary.json.tmp"
-    tmp.write_text(json.dumps(summary, indent=2))
-    os.replace(tmp, run_dir / "summary.json")
+    run_folder.write_summary(run_dir, summary)
     return summary
 
 
@@ -588,7 +382,7 @@ def _save_trajectory(cfg: TrainConfig, ep: int, traj: list, row: dict) -> None:
         crit_radius_km=row["crit_radius_km"] if row["crit_radius_km"] is not None else nan,
         crit_distance_km=row["crit_distance_km"] if row["crit_distance_km"] is not None else nan,
         crit_angle_deg=row["crit_angle_deg"] if row["crit_angle_deg"] is not None else nan,
-    ).save(Path(cfg.out) / "trajectories" / f"ep{ep:05d}.npz")
+    ).save(run_folder.trajectory_path(Path(cfg.out), ep))
 
 
 def _log_tb(writer, row: dict, ep: int) -> None:

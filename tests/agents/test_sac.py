@@ -15,7 +15,7 @@ from sesac.agents.networks import TemporalEncoder, to_env_action
 from sesac.agents.cool_down import CoolDownAlpha
 from sesac.agents.sac import SACLearner
 from sesac.config import preset
-from sesac.training import load_checkpoint, save_checkpoint
+from sesac.run_folder import load_checkpoint, save_checkpoint
 
 OBS = (15, 18)
 

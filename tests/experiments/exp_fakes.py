@@ -15,7 +15,7 @@ import numpy as np
 import pandas as pd
 import yaml
 
-from sesac.training import CSV_COLUMNS
+from sesac.run_folder import CSV_COLUMNS
 from sesac.viz.trajectory import Trajectory
 
 # The real schema, so a fake log can never drift from what training writes.

@@ -11,7 +11,6 @@ from sesac.experiments.layout import (
     GridError,
     MissionGrid,
     check_run_identity,
-    config_value,
     discover_runs,
     read_grid_file,
     run_dir,
@@ -42,14 +41,6 @@ def test_discover_runs_ignores_other_folders(tmp_path):
     (tmp_path / "pam" / "scripted").mkdir()
     (tmp_path / "other").mkdir()
     assert discover_runs(tmp_path) == {"pam": {"sac": (0, 2), "sesac": (1,)}}
-
-
-def test_config_value_searches_sections_and_skips_unset_overrides():
-    cfg = {"mission": "pam", "success_score": None, "agent": {"success_score": 490.0, "sac": {"tau": 1e-4}}}
-    assert config_value(cfg, "mission") == "pam"
-    assert config_value(cfg, "success_score") == 490.0
-    assert config_value(cfg, "tau") == 1e-4
-    assert config_value(cfg, "nothing") is None
 
 
 def test_check_run_identity(tmp_path):

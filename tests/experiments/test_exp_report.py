@@ -11,7 +11,8 @@ import yaml
 
 from sesac.experiments.grid import CompareArgs, parse_grid, run_grid
 from sesac.experiments.layout import run_dir
-from sesac.metrics import SPLIT_FINAL, load_episodes, split_metrics
+from sesac.metrics import SPLIT_FINAL, split_metrics
+from sesac.run_folder import read_episodes
 from sesac.experiments.report import ReportArgs, collect_runs, identical_runs, report_cli
 from tests.experiments.exp_fakes import fake_run
 
@@ -62,7 +63,7 @@ def test_report_writes_tables_and_figures(full_report):
 def test_table_rows_match_the_metrics_of_each_run(full_report):
     table = pd.read_csv(full_report / "report" / "table5_pam.csv")
     for seed in (0, 1):
-        df = load_episodes(run_dir(full_report, "pam", "sesac", seed) / "episodes.csv")
+        df = read_episodes(run_dir(full_report, "pam", "sesac", seed) / "episodes.csv")
         m = split_metrics(df, SPLIT_FINAL)
         row = table[
             (table.method == "sesac") & (table.split == "final goal") & (table.source == "seed") & (table.seed == seed)

@@ -18,8 +18,11 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-#: Smoothing window of the score curves, in episodes.
+from sesac.config import SUCCESS_SCORE
+from sesac.run_folder import trajectory_files
+
 DEFAULT_WINDOW = 50
+"""Smoothing window of the score curves, in episodes."""
 
 # One colour per method, fixed so that every figure agrees.
 METHOD_COLORS = {
@@ -62,7 +65,7 @@ def plot_scores(
     *,
     window: int = DEFAULT_WINDOW,
     title: str = "",
-    success_score: float | None = 490.0,
+    success_score: float | None = SUCCESS_SCORE,
 ) -> Path:
     """Score per episode of every method (key: method name, value: one episode log per seed)."""
     plt = _pyplot()
@@ -141,11 +144,6 @@ def plot_curriculum(
     axes[-1, 0].set_xlabel("episode")
     fig.suptitle(title or f"SeSAC on {mission.upper()}: score and curriculum")
     return _save(fig, path)
-
-
-def trajectory_files(run_dir: str | Path) -> list[Path]:
-    """The run's trajectory files in episode order."""
-    return sorted((Path(run_dir) / "trajectories").glob("ep*.npz"))
 
 
 def pick_stages(files: Sequence[Path], stages: int) -> list[Path]:

@@ -28,19 +28,17 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from sesac.checks import check_out_dir
-from sesac.config import PAPER_METHODS
+from sesac.config import METHODS, MISSIONS, PAPER_METHODS
 from sesac.experiments.layout import (
-    METHODS,
-    MISSIONS,
     GridError,
     MissionGrid,
     check_run_identity,
     grid_lock,
-    is_finished,
     read_grid_file,
     run_dir,
     write_grid_file,
 )
+from sesac.run_folder import is_finished
 
 #: Environment of a worker: one thread for XLA, OpenMP and BLAS. Set before JAX is imported.
 THREAD_ENV: dict[str, str] = {
@@ -130,19 +128,6 @@ class Grid:
         )
 
 
-def known_methods() -> tuple[str, ...]:
-    """The method presets: those of ``sesac.config`` when it names them, else the paper's five."""
-    try:
-        from sesac import config
-    except ImportError:
-        return METHODS
-    for attr in ("METHODS", "PRESETS", "METHOD_PRESETS"):
-        names = getattr(config, attr, None)
-        if names:
-            return tuple(str(n) for n in names)
-    return METHODS
-
-
 def _split_list(text: str, what: str) -> list[str]:
     items = [t.strip() for t in text.split(",")]
     items = [t for t in items if t]
@@ -159,7 +144,7 @@ def parse_grid(args: CompareArgs) -> Grid:
     mission = args.mission.strip().lower()
     if mission not in MISSIONS:
         raise GridError(f"--mission: unknown mission {args.mission!r}; expected one of {', '.join(MISSIONS)}")
-    valid = known_methods()
+    valid = METHODS
     methods = [m.lower() for m in _split_list(args.methods, "methods")]
     unknown = [m for m in methods if m not in valid]
     if unknown:

@@ -3,8 +3,8 @@
 ```
 OUT/
   grid.json                      what the grid is: per mission, its episodes, methods and seeds
-  <mission>/<method>/seed<k>/    one training run (docs/INTERFACES.md); finished when summary.json exists
-  <mission>/scripted/summary.json  the scripted pilot's reference (optional, written by the lead's pilot)
+  <mission>/<method>/seed<k>/    one training run (sesac.run_folder); finished when summary.json exists
+  <mission>/scripted/summary.json  the scripted pilot's reference (optional, `sesac fly --out`)
 ```
 
 ``grid.json``::
@@ -27,19 +27,13 @@ from typing import Any
 
 import filelock
 
-from sesac.config import METHODS as _CONFIG_METHODS
-
-#: The missions, and the methods (rows of Tables 5 and 6): the paper's five in its order, then ours.
-MISSIONS: tuple[str, ...] = ("pam", "mtcm")
-METHODS: tuple[str, ...] = _CONFIG_METHODS
+from sesac.config import MISSIONS
+from sesac.run_folder import CONFIG_FILE, ConfigMismatchError, config_value, read_config
 
 GRID_FILE = "grid.json"
 GRID_LOCK_FILE = "grid.json.lock"
 GRID_FORMAT = "sesac-grid"
 GRID_VERSION = 1
-SUMMARY_FILE = "summary.json"
-EPISODES_FILE = "episodes.csv"
-CONFIG_FILE = "config.yaml"
 SCRIPTED_DIR = "scripted"
 
 _SEED_DIR = re.compile(r"^seed(\d+)$")
@@ -52,11 +46,6 @@ class GridError(ValueError):
 def run_dir(out: Path, mission: str, method: str, seed: int) -> Path:
     """The folder of one run: ``OUT/<mission>/<method>/seed<k>``."""
     return Path(out) / mission / method / f"seed{seed}"
-
-
-def is_finished(path: Path) -> bool:
-    """A run is finished when training has written its ``summary.json`` (it does so last)."""
-    return (Path(path) / SUMMARY_FILE).is_file()
 
 
 @dataclass(frozen=True)
@@ -142,40 +131,14 @@ def discover_runs(out: Path) -> dict[str, dict[str, tuple[int, ...]]]:
     return found
 
 
-def read_run_config(path: Path) -> dict[str, Any] | None:
-    """The run's ``config.yaml`` as a dict (``yaml.safe_load``), or None if it has none."""
-    import yaml
-
-    cfg_path = Path(path) / CONFIG_FILE
-    if not cfg_path.is_file():
-        return None
-    data = yaml.safe_load(cfg_path.read_text())
-    return data if isinstance(data, dict) else None
-
-
-def config_value(cfg: dict[str, Any], key: str) -> Any:
-    """The value of ``key`` in a resolved config: top level first, then nested sections, breadth first.
-
-    None values are skipped; None comes back when no section has a value.
-
-    The training library owns the config's shape; this reads the few identity fields
-    (mission, method, seed, episodes) without depending on where they sit.
-    """
-    queue: list[dict[str, Any]] = [cfg]
-    while queue:
-        d = queue.pop(0)
-        # None is an unset override (e.g. TrainConfig.success_score): look further for the value.
-        if key in d and d[key] is not None and not isinstance(d[key], dict):
-            return d[key]
-        queue.extend(v for v in d.values() if isinstance(v, dict))
-    return None
-
-
 def check_run_identity(path: Path, mission: str, method: str, seed: int, episodes: int | None) -> None:
     """Raise GridError when a run folder's ``config.yaml`` belongs to another configuration."""
-    cfg = read_run_config(path)
-    if cfg is None:
+    if not (Path(path) / CONFIG_FILE).is_file():
         return
+    try:
+        cfg = read_config(path)
+    except ConfigMismatchError as err:
+        raise GridError(str(err)) from err
     expected: dict[str, Any] = {"mission": mission, "method": method, "seed": seed}
     if episodes is not None:
         expected["episodes"] = episodes

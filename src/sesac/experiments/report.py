@@ -30,34 +30,12 @@ import pandas as pd
 import tyro
 
 from sesac.checks import check_out_dir, require
+from sesac.config import METHODS, MISSIONS, SUCCESS_SCORE
 from sesac.experiments import figures
-from sesac.experiments.layout import (
-    EPISODES_FILE,
-    METHODS,
-    MISSIONS,
-    SCRIPTED_DIR,
-    SUMMARY_FILE,
-    GridError,
-    check_run_identity,
-    config_value,
-    discover_runs,
-    is_finished,
-    read_grid_file,
-    read_run_config,
-    run_dir,
-)
-from sesac.metrics import (
-    DEFAULT_RESAMPLES,
-    SPLIT_ENTIRE,
-    SPLIT_FINAL,
-    SUCCESS_SCORE,
-    Interval,
-    SplitMetrics,
-    bootstrap_ci,
-    load_episodes,
-    split_metrics,
-)
+from sesac.experiments.layout import SCRIPTED_DIR, GridError, check_run_identity, discover_runs, read_grid_file, run_dir
 from sesac.experiments.paper import PAPER_EPISODES, TABLE_NUMBER, paper_row
+from sesac.metrics import DEFAULT_RESAMPLES, SPLIT_ENTIRE, SPLIT_FINAL, Interval, SplitMetrics, bootstrap_ci, split_metrics
+from sesac.run_folder import CONFIG_FILE, EPISODES_FILE, SUMMARY_FILE, config_value, is_finished, read_config, read_episodes
 
 MISSION_TITLES = {"pam": "PAM (precision approach)", "mtcm": "MTCM (moving-target chase)"}
 METHOD_LABELS = {"ppo": "PPO", "sac": "SAC", "sac-p": "SAC-P", "sac-pc": "SAC-PC", "sesac": "SeSAC", "sesac-plus": "SeSAC+"}
@@ -194,11 +172,10 @@ def _read_run(grid_dir: Path, mission: str, method: str, seed: int, n_expected: 
     if not (path / EPISODES_FILE).is_file():
         return RunRecord(mission, method, seed, path, "missing")
     check_run_identity(path, mission, method, seed, n_expected)
-    cfg = read_run_config(path)
-    r_s = config_value(cfg, "success_score") if cfg else None
+    r_s = config_value(read_config(path), "success_score") if (path / CONFIG_FILE).is_file() else None
     success_score = float(r_s) if r_s is not None else SUCCESS_SCORE
     try:
-        df = load_episodes(path / EPISODES_FILE)
+        df = read_episodes(path)
     except ValueError as err:
         raise GridError(str(err)) from err
     finished = is_finished(path)

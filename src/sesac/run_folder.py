@@ -1,0 +1,361 @@
+"""A training run's folder: its files, their schema, and every read and write of them.
+
+```
+RUN/
+  config.yaml          the resolved configuration: the TrainConfig fields, then the agent section
+  episodes.csv         one row per finished episode (CSV_COLUMNS), flushed every episode
+  tb/                  TensorBoard event files
+  checkpoints/latest.npz   the latest checkpoint, written atomically
+  trajectories/epNNNNN.npz the trajectories of some episodes
+  policy.msgpack       the final actor parameters (flax serialization)
+  summary.json         written last, only when every episode has run: marks the run finished
+  eval/                what ``sesac evaluate RUN`` writes
+```
+
+docs/INTERFACES.md describes each file. ``sesac train`` writes the folder, ``sesac evaluate``,
+``sesac compare`` and ``sesac report`` read it, all through this module; :func:`read_config` is
+the one reader of ``config.yaml``. It reads the layouts of earlier versions too
+(:func:`upgrade_config`), so that committed runs stay readable and resumable.
+
+``config.yaml`` does not record the folder's own path: the folder is wherever it lies.
+Checkpoints are ``.npz`` files (arrays; parameters as flax msgpack bytes; plain values as JSON
+bytes), written to a temporary file and moved into place with ``os.replace``. Nothing read from
+the folder is evaluated as code: JSON, ``yaml.safe_load`` and ``np.load(allow_pickle=False)``.
+"""
+
+from __future__ import annotations
+
+import csv
+import json
+import math
+import os
+from dataclasses import fields
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import pandas as pd
+import yaml
+
+from sesac.config import TrainConfig, to_dict
+from sesac.metrics import check_episodes
+
+CONFIG_FILE = "config.yaml"
+EPISODES_FILE = "episodes.csv"
+SUMMARY_FILE = "summary.json"
+POLICY_FILE = "policy.msgpack"
+CHECKPOINT_FILE = Path("checkpoints") / "latest.npz"
+TRAJECTORIES_DIR = "trajectories"
+TB_DIR = "tb"
+EVAL_DIR = "eval"
+
+CSV_COLUMNS = (
+    "episode",
+    "score",
+    "is_success",
+    "score_success",
+    "steps",
+    "level",
+    "final_goal",
+    "crit_radius_km",
+    "crit_distance_km",
+    "crit_angle_deg",
+    "alpha",
+    "alpha_frozen",
+    "n_successes",
+    "loss_critic",
+    "loss_actor",
+    "loss_alpha",
+    "replay_size",
+    "positive_size",
+    "env_steps",
+    "updates",
+    "wall_time_s",
+    "failure",
+    "q_mean",
+    "policy_entropy",
+    "positive_share",
+)
+"""Columns of ``episodes.csv``, in order (docs/INTERFACES.md)."""
+
+IGNORED_CONFIG_KEYS = ("progress",)
+"""Settings that may differ between the parts of a resumed run."""
+
+
+class ConfigMismatchError(ValueError):
+    """The run folder was made with another configuration, or its ``config.yaml`` cannot be read."""
+
+
+class CheckpointError(RuntimeError):
+    """A checkpoint cannot be read, or does not belong beside the files of its folder."""
+
+
+def is_finished(run_dir: str | Path) -> bool:
+    """A run is finished when training has written its ``summary.json`` (it does so last)."""
+    return (Path(run_dir) / SUMMARY_FILE).is_file()
+
+
+# ---- config.yaml --------------------------------------------------------------------------------
+def config_dict(cfg: TrainConfig) -> dict[str, Any]:
+    """The resolved configuration as ``config.yaml`` holds it: the command's fields and ``agent``."""
+    d = to_dict(cfg)
+    del d["out"]
+    d["agent"] = to_dict(cfg.agent)
+    return d
+
+
+def _write_yaml(path: Path, data: dict[str, Any]) -> None:
+    tmp = path.with_name(path.name + ".tmp")
+    tmp.write_text(yaml.safe_dump(data, sort_keys=False))
+    os.replace(tmp, path)
+
+
+def write_config(run_dir: Path, cfg: TrainConfig) -> None:
+    """Write ``config.yaml`` of a new run."""
+    _write_yaml(Path(run_dir) / CONFIG_FILE, config_dict(cfg))
+
+
+def upgrade_config(saved: dict[str, Any]) -> dict[str, Any]:
+    """A ``config.yaml`` mapping of any version in the current layout.
+
+    Earlier versions recorded ``out``, the folder's own path (dropped: the folder is where it
+    lies).
+    """
+    return {k: v for k, v in saved.items() if k != "out"}
+
+
+def read_config(run_dir: str | Path) -> dict[str, Any]:
+    """``run_dir/config.yaml`` in the current layout; :class:`ConfigMismatchError` if unreadable."""
+    path = Path(run_dir) / CONFIG_FILE
+    try:
+        saved = yaml.safe_load(path.read_text())
+    except (OSError, UnicodeDecodeError, yaml.YAMLError) as e:
+        raise ConfigMismatchError(
+            f"cannot read {path} ({type(e).__name__}), so the run cannot be checked against this command; "
+            "nothing was changed. Restore the file, or use another --out."
+        ) from e
+    if not isinstance(saved, dict):
+        raise ConfigMismatchError(
+            f"{path} is not a configuration (YAML mapping), so the run cannot be checked against this command; "
+            "nothing was changed. Restore the file, or use another --out."
+        )
+    return upgrade_config(saved)
+
+
+def config_value(saved: dict[str, Any], key: str) -> Any:
+    """The value of ``key`` in a resolved config: top level first, then nested sections, breadth first.
+
+    None values are skipped (an unset override such as the top-level ``success_score`` leaves
+    the value to the agent section); None comes back when no section has a value.
+    """
+    queue: list[dict[str, Any]] = [saved]
+    while queue:
+        d = queue.pop(0)
+        if key in d and d[key] is not None and not isinstance(d[key], dict):
+            return d[key]
+        queue.extend(v for v in d.values() if isinstance(v, dict))
+    return None
+
+
+def load_train_config(run_dir: str | Path) -> TrainConfig:
+    """The :class:`~sesac.config.TrainConfig` of the run in ``run_dir`` (its ``out`` is ``run_dir``)."""
+    saved = read_config(run_dir)
+    names = {f.name for f in fields(TrainConfig)}
+    return TrainConfig(**{k: v for k, v in saved.items() if k in names}, out=Path(run_dir))
+
+
+def _flatten(d: dict, prefix: str = "") -> dict[str, Any]:
+    out = {}
+    for k, v in d.items():
+        if isinstance(v, dict):
+            out.update(_flatten(v, f"{prefix}{k}."))
+        else:
+            out[f"{prefix}{k}"] = v
+    return out
+
+
+def check_config(run_dir: Path, cfg: TrainConfig) -> dict[str, Any]:
+    """Raise :class:`ConfigMismatchError` naming every field where ``config.yaml`` differs.
+
+    ``episodes`` may grow (a larger value extends the run), not shrink. Returns the saved
+    configuration.
+    """
+    saved = read_config(run_dir)
+    old, new = _flatten(saved), _flatten(config_dict(cfg))
+    ignored = set(IGNORED_CONFIG_KEYS)
+    if isinstance(old.get("episodes"), int) and cfg.episodes > old["episodes"]:
+        ignored.add("episodes")
+    diffs = [
+        f"{k}: {old.get(k, '<missing>')!r} in config.yaml, {new.get(k, '<missing>')!r} now"
+        for k in sorted(set(old) | set(new))
+        if k not in ignored and old.get(k) != new.get(k)
+    ]
+    if diffs:
+        raise ConfigMismatchError(
+            f"{run_dir} was made with another configuration; use another --out or the same settings:\n  "
+            + "\n  ".join(diffs)
+        )
+    return saved
+
+
+def check_resumable(run_dir: Path) -> None:
+    """A checkpoint is resumed only beside the config.yaml and episodes.csv it belongs to (an
+    unreadable config.yaml is :func:`check_config`'s error)."""
+    if not (run_dir / CHECKPOINT_FILE).exists():
+        return
+    if not (run_dir / CONFIG_FILE).is_file():
+        raise ConfigMismatchError(
+            f"{run_dir} has a checkpoint but no config.yaml, so it cannot be checked against this command; "
+            "nothing was changed. Restore config.yaml, or use another --out."
+        )
+    if not (run_dir / EPISODES_FILE).is_file():
+        raise CheckpointError(
+            f"{run_dir} has a checkpoint but no episodes.csv, so the episodes before it are lost; "
+            "nothing was changed. Restore episodes.csv, or use another --out."
+        )
+
+
+def extend(run_dir: Path, saved: dict[str, Any], episodes: int) -> None:
+    """Record a larger ``episodes`` in config.yaml; a finished run is reopened at its last checkpoint.
+
+    The reopened run is unfinished again: its summary.json and policy.msgpack go (the policy would
+    otherwise be evaluated as the run's final one); the end of the run writes both anew.
+    """
+    if (run_dir / SUMMARY_FILE).exists():
+        if not (run_dir / CHECKPOINT_FILE).exists():
+            raise CheckpointError(
+                f"cannot extend {run_dir} to {episodes} episodes: it has no {CHECKPOINT_FILE} to continue from"
+            )
+        # summary.json goes first: a config.yaml saying N episodes beside a summary of fewer
+        # would make the next call return that summary as if the run were done.
+        (run_dir / SUMMARY_FILE).unlink()
+        (run_dir / POLICY_FILE).unlink(missing_ok=True)
+    _write_yaml(run_dir / CONFIG_FILE, dict(saved, episodes=episodes))
+
+
+# ---- checkpoints --------------------------------------------------------------------------------
+def save_checkpoint(path: Path, arrays: dict[str, np.ndarray], meta: dict[str, Any]) -> None:
+    """Write arrays and JSON-able ``meta`` atomically (temporary file, then ``os.replace``)."""
+    path.parent.mkdir(parents=True, exist_ok=True)
+    payload = dict(arrays)
+    payload["meta.json"] = np.frombuffer(json.dumps(meta).encode(), np.uint8)
+    tmp = path.with_name(path.name + ".tmp")
+    with open(tmp, "wb") as f:
+        np.savez_compressed(f, **payload)
+        f.flush()
+        os.fsync(f.fileno())
+    os.replace(tmp, path)
+
+
+def load_checkpoint(path: Path) -> tuple[dict[str, np.ndarray], dict[str, Any]]:
+    """Read a checkpoint written by :func:`save_checkpoint`; :class:`CheckpointError` if unreadable."""
+    try:
+        with np.load(path, allow_pickle=False) as z:
+            arrays = {k: z[k] for k in z.files}
+        meta = json.loads(arrays.pop("meta.json").tobytes().decode())
+    except Exception as e:  # any failure to read means the same thing to the user
+        raise CheckpointError(
+            f"cannot read checkpoint {path}: {type(e).__name__}: {e}. Nothing was deleted; "
+            "move the file away to restart the run from its beginning, or use another --out."
+        ) from e
+    return arrays, meta
+
+
+# ---- episodes.csv -------------------------------------------------------------------------------
+def format_value(v: Any) -> str:
+    """A value as ``episodes.csv`` writes it: booleans 0/1, floats round-trip, None and NaN empty."""
+    if v is None:
+        return ""
+    if isinstance(v, bool):
+        return str(int(v))
+    if isinstance(v, float):
+        return "" if math.isnan(v) else repr(v)
+    return str(v)
+
+
+def start_episodes(run_dir: Path) -> None:
+    """Write ``episodes.csv`` with its header only (a new run)."""
+    with open(run_dir / EPISODES_FILE, "w", newline="") as f:
+        csv.writer(f).writerow(CSV_COLUMNS)
+
+
+class EpisodeLog:
+    """``episodes.csv`` open for appending: one row per finished episode, flushed at once."""
+
+    def __init__(self, run_dir: Path) -> None:
+        self._file = open(Path(run_dir) / EPISODES_FILE, "a", newline="")
+        self._writer = csv.writer(self._file)
+
+    def append(self, row: dict[str, Any]) -> None:
+        """Write one episode's row (a mapping with every column of :data:`CSV_COLUMNS`)."""
+        self._writer.writerow([format_value(row[c]) for c in CSV_COLUMNS])
+        self._file.flush()
+
+    def close(self) -> None:
+        """Close the file."""
+        self._file.close()
+
+
+def truncate_episodes(run_dir: Path, n_rows: int) -> None:
+    """Keep the header and the first ``n_rows`` rows of ``episodes.csv`` (those a checkpoint knows)."""
+    path = run_dir / EPISODES_FILE
+    with open(path, newline="") as f:
+        rows = list(csv.reader(f))
+    if not rows or tuple(rows[0]) != CSV_COLUMNS:
+        raise CheckpointError(f"{path} does not have the episodes.csv header; nothing was changed")
+    if len(rows) - 1 < n_rows:
+        raise CheckpointError(f"{path} has {len(rows) - 1} episodes, fewer than the checkpoint's {n_rows}")
+    tmp = path.with_name(path.name + ".tmp")
+    with open(tmp, "w", newline="") as f:
+        csv.writer(f).writerows(rows[: n_rows + 1])
+    os.replace(tmp, path)
+
+
+def read_episodes(path: str | Path) -> pd.DataFrame:
+    """Read an ``episodes.csv`` (a file, or the run folder holding it), checked and sorted by episode.
+
+    A run resumed from a checkpoint may log an episode twice (the part after the checkpoint is
+    flown again); the later row wins. The remaining episodes must be 0, 1, ..., n-1.
+    """
+    path = Path(path)
+    if path.is_dir():
+        path = path / EPISODES_FILE
+    df = pd.read_csv(path, keep_default_na=True)
+    return check_episodes(df, source=str(path))
+
+
+# ---- trajectories, policy, summary ----------------------------------------------------------------
+def trajectory_path(run_dir: Path, episode: int) -> Path:
+    """Where the trajectory of ``episode`` goes: ``trajectories/epNNNNN.npz``."""
+    return Path(run_dir) / TRAJECTORIES_DIR / f"ep{episode:05d}.npz"
+
+
+def trajectory_files(run_dir: str | Path) -> list[Path]:
+    """The saved trajectories of a run, in episode order."""
+    return sorted((Path(run_dir) / TRAJECTORIES_DIR).glob("ep*.npz"))
+
+
+def write_policy(run_dir: Path, actor_params) -> None:
+    """Write the final actor parameters to ``policy.msgpack``."""
+    import flax.serialization
+
+    (Path(run_dir) / POLICY_FILE).write_bytes(flax.serialization.to_bytes(actor_params))
+
+
+def read_policy(run_dir: str | Path, template):
+    """The actor parameters of ``policy.msgpack``, in the structure of ``template``."""
+    import flax.serialization
+
+    return flax.serialization.from_bytes(template, (Path(run_dir) / POLICY_FILE).read_bytes())
+
+
+def write_summary(run_dir: Path, summary: dict[str, Any]) -> None:
+    """Write ``summary.json`` atomically; the run is finished from then on."""
+    tmp = Path(run_dir) / (SUMMARY_FILE + ".tmp")
+    tmp.write_text(json.dumps(summary, indent=2))
+    os.replace(tmp, Path(run_dir) / SUMMARY_FILE)
+
+
+def read_summary(run_dir: str | Path) -> dict[str, Any]:
+    """The run's ``summary.json``."""
+    return json.loads((Path(run_dir) / SUMMARY_FILE).read_text())

@@ -1,0 +1,37 @@
+"""The run folder: reading config.yaml of every version, its one reader's errors."""
+
+from __future__ import annotations
+
+import pytest
+import yaml
+
+from sesac.config import TrainConfig
+from sesac.run_folder import ConfigMismatchError, check_config, config_value, load_train_config, read_config, write_config
+
+
+def test_config_value_searches_sections_and_skips_unset_overrides():
+    cfg = {"mission": "pam", "success_score": None, "agent": {"success_score": 490.0, "sac": {"tau": 1e-4}}}
+    assert config_value(cfg, "mission") == "pam"
+    assert config_value(cfg, "success_score") == 490.0
+    assert config_value(cfg, "tau") == 1e-4
+    assert config_value(cfg, "nothing") is None
+
+
+def test_config_yaml_records_no_path_and_one_that_does_still_resumes(tmp_path):
+    cfg = TrainConfig(method="sac-p", episodes=3, out=tmp_path / "run")
+    cfg.out.mkdir()
+    write_config(cfg.out, cfg)
+    saved = yaml.safe_load((cfg.out / "config.yaml").read_text())
+    assert "out" not in saved and saved["method"] == "sac-p"
+    # As every version before wrote it: the folder's path, here one of another machine.
+    (cfg.out / "config.yaml").write_text(yaml.safe_dump({**saved, "out": "/elsewhere/run"}, sort_keys=False))
+    assert check_config(cfg.out, cfg) == saved
+    assert load_train_config(cfg.out) == cfg  # out is where the folder lies
+
+
+def test_an_unreadable_config_yaml_is_one_error(tmp_path):
+    with pytest.raises(ConfigMismatchError, match="cannot read"):
+        read_config(tmp_path)
+    (tmp_path / "config.yaml").write_text("- a list\n")
+    with pytest.raises(ConfigMismatchError, match="not a configuration"):
+        read_config(tmp_path)
