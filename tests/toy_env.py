@@ -2,7 +2,8 @@
 
 It has the missions' interface (docs/INTERFACES.md): a (15, 18) window observation, oldest frame
 first and padded with the first frame at reset; the 4-action Box [-1,-1,0,-1]..[1,1,1,1];
-``set_criterion(PamCriterion)``; the ``info`` keys the learner reads. Sticks x and y move the
+``reset(options={"criterion": PamCriterion(...)})`` and ``set_criterion``; the ``info`` keys the
+learner reads. Sticks x and y move the
 point (``step_size`` per step at full deflection); throttle and rudder do nothing.
 
 Reward: ``distance_scale * (D_{t-1} - D_t)`` every step, ``success_reward`` when D < radius (the
@@ -77,6 +78,11 @@ class ToyReachEnv(gym.Env):
 
     def reset(self, *, seed: int | None = None, options: dict | None = None):
         super().reset(seed=seed)
+        options = dict(options or {})
+        if "criterion" in options:
+            self.set_criterion(options.pop("criterion"))
+        if options:
+            raise ValueError(f"unknown reset option(s) {sorted(options)}; known: ['criterion']")
         angle = self.np_random.uniform(-np.pi, np.pi)
         self._pos = self.start_distance * np.array([np.cos(angle), np.sin(angle)])
         self._t = 0

@@ -7,7 +7,6 @@ final goal and writes a trajectory plot and a Tacview ACMI file of its first epi
 from __future__ import annotations
 
 import json
-import math
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Annotated, Any
@@ -16,6 +15,7 @@ import numpy as np
 import tyro
 
 from sesac.checks import check_out_dir, require
+from sesac.rollout import episode_seed, make_env, rollout
 from sesac.run_folder import CONFIG_FILE, EVAL_DIR, POLICY_FILE, load_train_config, read_policy
 
 # ---- sesac evaluate -------------------------------------------------------------------------------
@@ -104,7 +104,6 @@ def evaluate(
 
     from sesac.agents.networks import to_env_action
     from sesac.curriculum import Schedule
-    from sesac.training import _sample, episode_seed, make_env, trajectory_from_samples
     from sesac.viz.trajectory import plot_trajectory
 
     run_dir = Path(run_dir)
@@ -114,38 +113,23 @@ def evaluate(
     cfg = load_train_config(run_dir)
     if env is None:
         env = make_env(cfg)
-    schedule = Schedule.for_mission(cfg.mission, cfg.agent.curriculum)
-    final = schedule.levels[-1]
-    env.unwrapped.set_criterion(final)
+    final = Schedule.for_mission(cfg.mission, cfg.agent.curriculum).levels[-1]
     actor, params = load_policy(run_dir, env.observation_space.shape, int(np.prod(env.action_space.shape)))
     policy = jax.jit(lambda p, o: jnp.tanh(actor.apply(p, o[None])[0][0]))
+    low, high = env.action_space.low, env.action_space.high
     out_dir.mkdir(parents=True, exist_ok=True)
 
     scores, successes, first = [], [], None
     for i in range(episodes):
-        obs, info = env.reset(seed=episode_seed(seed + 1_000_003, i))  # away from training seeds
-        path = [_sample(info, 0.0)]
-        score = 0.0
-        while True:
-            a = np.asarray(policy(params, jnp.asarray(obs)))
-            obs, r, terminated, truncated, info = env.step(to_env_action(a, env.action_space.low, env.action_space.high))
-            score += float(r)
-            path.append(_sample(info, float(len(path))))
-            if terminated or truncated:
-                break
-        scores.append(score)
-        successes.append(bool(info.get("is_success", False)))
-        if first is None and path[0][1] is not None:
-            first = trajectory_from_samples(
-                cfg.mission,
-                path,
-                episode=i,
-                score=score,
-                is_success=successes[-1],
-                crit_radius_km=getattr(final, "radius_km", math.nan),
-                crit_distance_km=getattr(final, "distance_km", math.nan),
-                crit_angle_deg=getattr(final, "angle_deg", math.nan),
-            )
+        flown = rollout(
+            env, lambda obs, info: np.asarray(policy(params, jnp.asarray(obs))),
+            seed=episode_seed(seed + 1_000_003, i),  # away from training seeds
+            options={"criterion": final}, to_env=lambda action: to_env_action(action, low, high), record=first is None,
+        )
+        scores.append(flown.score)
+        successes.append(flown.is_success)
+        if first is None:
+            first = flown.trajectory(cfg.mission, episode=i, criterion=final)
     scores_a = np.array(scores)
     result = {
         "run_dir": str(run_dir),

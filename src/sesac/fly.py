@@ -3,78 +3,26 @@
 from __future__ import annotations
 
 import json
-import math
-import time
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any, Callable, Literal
+from typing import Literal
 
-import gymnasium as gym
 import numpy as np
 
 from sesac.checks import check_aircraft, check_out_dir, check_rates, require
+from sesac.rollout import Episode, rollout
 from sesac.viz.trajectory import Trajectory
 
-Act = Callable[[np.ndarray, dict[str, Any]], np.ndarray]
 
-
-@dataclass
-class EpisodeRecord:
-    """What one flown episode gave: its trajectory and outcome."""
-
-    trajectory: Trajectory
-    score: float
-    steps: int
-    is_success: bool
-    failure: str
-    wall_s: float
-    reward_terms: dict[str, float]
-
-
-def fly_episode(env: gym.Env, act: Act, *, seed: int | None = None, episode: int = 0) -> EpisodeRecord:
-    """Fly one episode with ``act(obs, info) -> action`` and record everything a person looks at."""
-    start = time.perf_counter()
-    obs, info = env.reset(seed=seed)
-    base = env.unwrapped
-    t, agent, target, rpy, target_heading = [0.0], [info["agent_enu_m"]], [info["target_enu_m"]], [], []
-    rpy.append(np.degrees(info["agent_rpy_rad"]))
-    score, steps, terms = 0.0, 0, {}
-    while True:
-        obs, reward, terminated, truncated, info = env.step(act(obs, info))
-        score += reward
-        steps += 1
-        for key, value in info.items():
-            if key.startswith("reward/"):
-                terms[key[7:]] = terms.get(key[7:], 0.0) + value
-        t.append(info["sim_time_s"])
-        agent.append(info["agent_enu_m"])
-        target.append(info["target_enu_m"])
-        rpy.append(np.degrees(info["agent_rpy_rad"]))
-        if terminated or truncated:
-            break
-    crit = base.criterion
-    target_arr = np.array(target)
-    if base.mission == "mtcm":
-        velocity = np.diff(target_arr, axis=0, prepend=target_arr[:1])
+def _trajectory(flown: Episode, mission: str, criterion, episode: int) -> Trajectory:
+    """The episode's trajectory, with the target's heading for MTCM (the replay draws the target)."""
+    traj = flown.trajectory(mission, episode=episode, criterion=criterion)
+    if mission == "mtcm":
+        target = traj.target_enu_m
+        velocity = np.diff(target, axis=0, prepend=target[:1])
         velocity[0] = velocity[1] if len(velocity) > 1 else velocity[0]
-        target_heading = np.degrees(np.arctan2(velocity[:, 0], velocity[:, 1]))
-    else:
-        target_heading = None
-    traj = Trajectory(
-        mission=base.mission,
-        t_s=np.array(t),
-        agent_enu_m=np.array(agent),
-        target_enu_m=target_arr,
-        episode=episode,
-        score=float(score),
-        is_success=bool(info["is_success"]),
-        crit_radius_km=getattr(crit, "radius_km", math.nan),
-        crit_distance_km=getattr(crit, "distance_km", math.nan),
-        crit_angle_deg=getattr(crit, "angle_deg", math.nan),
-        agent_rpy_deg=np.array(rpy),
-        target_heading_deg=target_heading,
-    )
-    return EpisodeRecord(traj, float(score), steps, bool(info["is_success"]), info["failure"], time.perf_counter() - start, terms)
+        traj.target_heading_deg = np.degrees(np.arctan2(velocity[:, 0], velocity[:, 1]))
+    return traj
 
 
 @dataclass(frozen=True)
@@ -130,18 +78,19 @@ def fly(args: FlyArgs) -> int:
     def act(obs, info):
         return pilot.act(obs, info) if args.policy == "scripted" else pilot.act(obs)
 
+    criterion = sesac.envs.final_criterion(args.mission)
     records = []
     for k in range(args.episodes):
         if hasattr(pilot, "reset"):
             pilot.reset()
-        rec = fly_episode(env, act, seed=args.seed + k, episode=k)
+        rec = rollout(env, act, seed=args.seed + k, options={"criterion": criterion}, record=True)
         records.append(rec)
         outcome = "success" if rec.is_success else f"failure ({rec.failure or 'none'})"
         print(
             f"{args.mission} {args.policy} episode {k}: {outcome}, score {rec.score:.2f}, "
-            f"{rec.steps} steps ({rec.trajectory.t_s[-1]:.1f} s flown), wall time {rec.wall_s:.2f} s"
+            f"{rec.steps} steps ({rec.points[-1].t_s:.1f} s flown), wall time {rec.wall_s:.2f} s"
         )
-    first = records[0].trajectory
+    first = _trajectory(records[0], args.mission, criterion, 0)
     png = plot_trajectory(first, out / "trajectory.png")
     acmi = write_acmi(first, out / "flight.acmi", lat0_deg=env.unwrapped.config.initial.lat_deg,
                       lon0_deg=env.unwrapped.config.initial.lon_deg)
@@ -157,7 +106,7 @@ def fly(args: FlyArgs) -> int:
         "score_max": float(np.max(scores)),
         "steps_mean": float(np.mean([r.steps for r in records])),
         "reward_terms_first": records[0].reward_terms,
-        "criterion": {k: v for k, v in vars(env.unwrapped.criterion).items()},
+        "criterion": {k: v for k, v in vars(criterion).items()},
     }
     (out / "summary.json").write_text(json.dumps(summary, indent=2) + "\n")
     print(f"wrote {png}, {acmi}, {out / 'trajectory.npz'} and {out / 'summary.json'}")

@@ -41,6 +41,7 @@ from sesac import run_folder
 from sesac.config import TrainConfig
 from sesac.curriculum import Schedule, StepwiseCurriculum
 from sesac.metrics import summarize
+from sesac.rollout import episode_seed, make_env, rollout
 from sesac.run_folder import CheckpointError, ConfigMismatchError
 
 __all__ = [
@@ -55,18 +56,6 @@ class NonFiniteError(FloatingPointError):
 
 class RunWriteError(OSError):
     """The run folder could not be written (a full disk, a read-only folder); the run stopped."""
-
-
-def episode_seed(seed: int, episode: int) -> int:
-    """The reset seed of an episode: a hash of (run seed, episode index)."""
-    return int(np.random.SeedSequence([int(seed), int(episode)]).generate_state(1)[0])
-
-
-def make_env(cfg: TrainConfig):
-    """The mission's environment with the run's simulation settings."""
-    import sesac.envs
-
-    return sesac.envs.make(cfg.mission, agent_hz=cfg.agent_hz, sim_hz=cfg.sim_hz, aircraft=cfg.aircraft)
 
 
 def _criterion_columns(criterion) -> dict[str, float | None]:
@@ -293,41 +282,41 @@ def train(
 
 
 def _run_episode(env, learner, curriculum: StepwiseCurriculum, cfg: TrainConfig, ep: int, low, high) -> dict[str, Any]:
-    """Fly one episode, let the learner learn from it; the episodes.csv row (less wall time)."""
+    """Fly one episode under the criterion in force, let the learner learn from it; the
+    episodes.csv row (less wall time)."""
     level, criterion, final_goal = curriculum.level, curriculum.criterion, curriculum.is_final
-    obs, info = env.reset(seed=episode_seed(cfg.seed, ep))
     learner.set_criterion(criterion)
-    learner.begin_episode(obs)
-    save_traj = (cfg.trajectory_every > 0 and ep % cfg.trajectory_every == 0) or ep == cfg.episodes - 1
-    traj = [_sample(info, 0.0)] if save_traj else None
-    score, steps = 0.0, 0
-    while True:
+
+    def act(obs, info):
         action = learner.act(obs)
         if not np.isfinite(action).all():  # caught here, before the environment sees it
             raise NonFiniteError(f"the policy's action is not finite ({action.tolist()})")
-        next_obs, reward, terminated, truncated, info = env.step(to_env_action(action, low, high))
+        return action
+
+    def observe(action, reward, terminated, truncated, next_obs, info):
         learner.observe(action, float(reward), bool(terminated), bool(truncated), next_obs, info.get("relabel"))
-        score += float(reward)
-        steps += 1
-        obs = next_obs
-        if traj is not None:
-            traj.append(_sample(info, float(steps)))
-        if terminated or truncated:
-            break
-    metrics = learner.end_episode(score, steps)
+
+    episode = rollout(
+        env, act, seed=episode_seed(cfg.seed, ep), options={"criterion": criterion},
+        to_env=lambda action: to_env_action(action, low, high),
+        on_reset=lambda obs, info: learner.begin_episode(obs), on_step=observe,
+        record=(cfg.trajectory_every > 0 and ep % cfg.trajectory_every == 0) or ep == cfg.episodes - 1,
+    )
+    metrics = learner.end_episode(episode.score, episode.steps)
     bad = sorted(k for k, v in metrics.items() if not math.isfinite(v))
     if bad:
         raise NonFiniteError(f"the learner's {', '.join(bad)} became non-finite in the gradient steps after episode {ep}")
-    if curriculum.on_episode_end(score):
+    if curriculum.on_episode_end(episode.score):
         learner.on_level_up(curriculum.criterion)
-    is_success = bool(info.get("is_success", False))
-    failure = info.get("failure", "") or ("timeout" if truncated and not is_success else "")
-    row = {
+    trajectory = episode.trajectory(cfg.mission, episode=ep, criterion=criterion)
+    if trajectory is not None:
+        trajectory.save(run_folder.trajectory_path(Path(cfg.out), ep))
+    return {
         "episode": ep,
-        "score": score,
-        "is_success": int(is_success),
-        "score_success": int(score >= learner.cfg.success_score),
-        "steps": steps,
+        "score": episode.score,
+        "is_success": int(episode.is_success),
+        "score_success": int(episode.score >= learner.cfg.success_score),
+        "steps": episode.steps,
         "level": level,
         "final_goal": int(final_goal),
         **_criterion_columns(criterion),
@@ -338,51 +327,8 @@ def _run_episode(env, learner, curriculum: StepwiseCurriculum, cfg: TrainConfig,
         "q_mean": metrics.get("q/mean"),
         "policy_entropy": metrics.get("policy/entropy"),
         "positive_share": metrics.get("batch/positive_share"),
-        "failure": failure,
+        "failure": episode.failure,
     }
-    if traj is not None and traj[0][1] is not None:
-        _save_trajectory(cfg, ep, traj, row)
-    return row
-
-
-def _sample(info: dict, t_default: float) -> tuple:
-    """(time, agent position, target position, agent roll/pitch/yaw or None) of one step's info."""
-    rpy = info.get("agent_rpy_rad")
-    return (
-        info.get("sim_time_s", t_default),
-        info.get("agent_enu_m"),
-        info.get("target_enu_m"),
-        None if rpy is None else np.degrees(np.asarray(rpy, np.float64)),
-    )
-
-
-def trajectory_from_samples(mission: str, samples: list[tuple], **fields):
-    """A :class:`~sesac.viz.trajectory.Trajectory` from the :func:`_sample` of every step."""
-    from sesac.viz.trajectory import Trajectory
-
-    rpy = [s[3] for s in samples]
-    return Trajectory(
-        mission=mission,
-        t_s=np.array([s[0] for s in samples], np.float64),
-        agent_enu_m=np.array([s[1] for s in samples], np.float64),
-        target_enu_m=np.array([s[2] for s in samples], np.float64),
-        agent_rpy_deg=np.array(rpy) if all(r is not None for r in rpy) else None,
-        **fields,
-    )
-
-
-def _save_trajectory(cfg: TrainConfig, ep: int, traj: list, row: dict) -> None:
-    nan = math.nan
-    trajectory_from_samples(
-        cfg.mission,
-        traj,
-        episode=ep,
-        score=row["score"],
-        is_success=bool(row["is_success"]),
-        crit_radius_km=row["crit_radius_km"] if row["crit_radius_km"] is not None else nan,
-        crit_distance_km=row["crit_distance_km"] if row["crit_distance_km"] is not None else nan,
-        crit_angle_deg=row["crit_angle_deg"] if row["crit_angle_deg"] is not None else nan,
-    ).save(run_folder.trajectory_path(Path(cfg.out), ep))
 
 
 def _log_tb(writer, row: dict, ep: int) -> None:

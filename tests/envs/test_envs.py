@@ -66,13 +66,13 @@ def test_initial_condition_mtcm():
 
 @pytest.mark.parametrize("mission", MISSIONS)
 def test_scripted_pilot_succeeds_at_the_final_criterion(mission):
-    from sesac.fly import fly_episode
     from sesac.pilots import PursuitPilot
+    from sesac.rollout import rollout
 
     env = sesac.envs.make(mission)
     assert env.unwrapped.criterion == sesac.envs.final_criterion(mission)
     pilot = PursuitPilot(mission)
-    record = fly_episode(env, pilot.act, seed=0)
+    record = rollout(env, pilot.act, seed=0)
     assert record.is_success, record.failure
     assert record.score >= 490.0
 
