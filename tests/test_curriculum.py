@@ -1,4 +1,4 @@
-"""The stepwise curriculum (Algorithm 2, Table 4) against a stub environment."""
+"""The stepwise curriculum (Algorithm 2, Table 4): its levels and the criterion in force."""
 
 from __future__ import annotations
 
@@ -11,15 +11,18 @@ from sesac.curriculum import Schedule, StepwiseCurriculum
 from sesac.envs.criteria import MtcmCriterion, PamCriterion
 
 
-class _StubEnv:
-    """Records the criteria set on it, as ``env.unwrapped.set_criterion`` would."""
+class _Criteria:
+    """The criteria a curriculum puts in force, in order, as the training loop hands them to the env."""
 
-    def __init__(self) -> None:
-        self.criteria = []
-        self.unwrapped = self
+    def __init__(self, curriculum: StepwiseCurriculum) -> None:
+        self.curriculum = curriculum
+        self.criteria = [curriculum.criterion]
 
-    def set_criterion(self, c) -> None:
-        self.criteria.append(c)
+    def on_episode_end(self, score: float) -> bool:
+        changed = self.curriculum.on_episode_end(score)
+        if changed:
+            self.criteria.append(self.curriculum.criterion)
+        return changed
 
 
 def test_pam_schedule_is_table_4_exactly():
@@ -47,52 +50,52 @@ def test_schedule_errors():
 
 
 def test_steps_after_n_consecutive_successes_and_resets_on_failure():
-    env = _StubEnv()
-    cur = StepwiseCurriculum(Schedule.for_mission("pam"), 490.0, env=env)
+    cur = StepwiseCurriculum(Schedule.for_mission("pam"), 490.0)
+    env = _Criteria(cur)
     assert env.criteria == [PamCriterion(2.0)] and cur.level == 0
-    assert [cur.on_episode_end(s) for s in (500, 500, 500, 500)] == [False] * 4
-    assert cur.on_episode_end(489.9) is False and cur.n_consecutive == 0  # a failure resets the count
-    assert [cur.on_episode_end(500) for _ in range(5)] == [False] * 4 + [True]
+    assert [env.on_episode_end(s) for s in (500, 500, 500, 500)] == [False] * 4
+    assert env.on_episode_end(489.9) is False and cur.n_consecutive == 0  # a failure resets the count
+    assert [env.on_episode_end(500) for _ in range(5)] == [False] * 4 + [True]
     assert cur.level == 1 and env.criteria[-1] == PamCriterion(1.9) and cur.n_consecutive == 0
-    assert cur.on_episode_end(490.0) is False and cur.n_consecutive == 1  # score == R_s counts
+    assert env.on_episode_end(490.0) is False and cur.n_consecutive == 1  # score == R_s counts
 
 
 def test_stops_at_the_final_goal():
-    env = _StubEnv()
-    cur = StepwiseCurriculum(Schedule.for_mission("mtcm"), 490.0, env=env)
-    changes = sum(cur.on_episode_end(500) for _ in range(10 * 11))
+    cur = StepwiseCurriculum(Schedule.for_mission("mtcm"), 490.0)
+    env = _Criteria(cur)
+    changes = sum(env.on_episode_end(500) for _ in range(10 * 11))
     assert changes == 11 and cur.is_final and cur.criterion == MtcmCriterion(2.4, 12.0, 5)
-    assert not any(cur.on_episode_end(500) for _ in range(50))
+    assert not any(env.on_episode_end(500) for _ in range(50))
     assert cur.level == 11 and len(env.criteria) == 12
 
 
-def test_disabled_curriculum_is_the_final_goal():
-    env = _StubEnv()
-    cur = StepwiseCurriculum(Schedule.for_mission("pam"), enabled=False, env=env)
+def test_fixed_goal_is_the_final_goal():
+    cur = StepwiseCurriculum.fixed_goal(Schedule.for_mission("pam"))
+    env = _Criteria(cur)
     assert cur.level == 19 and cur.is_final and env.criteria == [PamCriterion(0.1)]
-    assert not any(cur.on_episode_end(500) for _ in range(10))
+    assert not any(env.on_episode_end(500) for _ in range(10))
+    assert env.criteria == [PamCriterion(0.1)]
 
 
 def test_state_round_trip_sets_the_criterion():
     a = StepwiseCurriculum(Schedule.for_mission("pam"))
     for _ in range(13):
         a.on_episode_end(500)
-    env = _StubEnv()
-    b = StepwiseCurriculum(Schedule.for_mission("pam"), env=env)
+    b = StepwiseCurriculum(Schedule.for_mission("pam"))
     b.load_state_dict(a.state_dict())
-    assert (b.level, b.n_consecutive) == (2, 3) and env.criteria[-1] == PamCriterion(1.8)
+    assert (b.level, b.n_consecutive) == (2, 3) and b.criterion == PamCriterion(1.8)
 
 
 def test_window_rule_levels_up_at_n_successes_among_the_last_w():
     # N = 5 successes among the last W = 10 episodes at this level (a variant), by hand:
     # episodes 0-9 succeed at 0, 2, 4, 6 (4 in the window); 10 fails (window 1-10: 3);
     # 11 succeeds (2-11: 4); 12 succeeds but 2 leaves (3-12: 4); 13 succeeds (4-13: 5).
-    env = _StubEnv()
-    cur = StepwiseCurriculum(Schedule.for_mission("pam", CurriculumConfig(pam_window=10)), 490.0, env=env)
+    cur = StepwiseCurriculum(Schedule.for_mission("pam", CurriculumConfig(pam_window=10)), 490.0)
+    env = _Criteria(cur)
     first = [500, 0, 500, 0, 500, 0, 500, 0, 0, 0, 0]
-    assert not any(cur.on_episode_end(s) for s in first)
+    assert not any(env.on_episode_end(s) for s in first)
     assert cur.level == 0 and sum(cur.recent) == 3
-    assert [cur.on_episode_end(500) for _ in range(3)] == [False, False, True]
+    assert [env.on_episode_end(500) for _ in range(3)] == [False, False, True]
     assert cur.level == 1 and env.criteria[-1] == PamCriterion(1.9) and len(cur.recent) == 0
     with pytest.raises(ValueError, match="at least N"):
         Schedule.for_mission("pam", CurriculumConfig(pam_window=4))

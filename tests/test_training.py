@@ -403,3 +403,27 @@ def test_a_full_disk_stops_the_run_with_one_line_and_the_checkpoint_intact(tmp_p
     monkeypatch.setattr(run_folder, "save_checkpoint", real)
     assert training.train_cli(cfg) == 0  # the cause is gone: it resumes and finishes
     assert len(rows(tmp_path / "run")) == 10
+
+
+class _RecordsResets(ToyReachEnv):
+    """The toy env, keeping the reset options of every episode."""
+
+    def __init__(self) -> None:
+        super().__init__(start_distance=2.5, step_size=0.3, arena=4.0, max_steps=12)
+        self.options = []
+
+    def reset(self, *, seed=None, options=None):
+        self.options.append(options)
+        return super().reset(seed=seed, options=options)
+
+
+def test_the_criterion_in_force_reaches_the_env_through_its_reset_options(tmp_path):
+    env = _RecordsResets()
+    # R_s below any score: every episode is a success, so the level goes up every 5 episodes.
+    cfg = cfg_for(tmp_path, episodes=12, success_score=-1e9)
+    train(cfg, env=env)
+    radii = [o["criterion"].radius_km for o in env.options]
+    assert radii == [float(r["crit_radius_km"]) for r in rows(cfg.out)] == [2.0] * 5 + [1.9] * 5 + [1.8] * 2
+    evaluated = _RecordsResets()
+    evaluate(cfg.out, episodes=2, env=evaluated)
+    assert [o["criterion"].radius_km for o in evaluated.options] == [0.1, 0.1]  # the final goal

@@ -1,8 +1,9 @@
 """The stepwise curriculum of SeSAC (Section 3.3, Algorithm 2, Table 4).
 
 :class:`StepwiseCurriculum` is an :class:`~sesac.hooks.EpisodeHook`: after ``n_required``
-consecutive episodes with score >= R_s it moves one level toward the final goal and sets the new
-criterion on the environment; a non-success resets the count; at the final goal it stays.
+consecutive episodes with score >= R_s it moves one level toward the final goal; a non-success
+resets the count; at the final goal it stays. Its :attr:`~StepwiseCurriculum.criterion` is the
+criterion in force, which the training loop hands to the environment at every reset.
 
 Two readings of Algorithm 2 are settled here: the count restarts at 0 after a level-up (the
 pseudocode never resets it, so ``N_C = N`` would never hold again), and reaching the final goal
@@ -87,27 +88,27 @@ class Schedule:
 class StepwiseCurriculum(EpisodeHook):
     """Algorithm 2: move one level toward the final goal after N consecutive successes.
 
-    ``enabled=False`` gives the fixed criterion of the non-curriculum methods: the final goal from
-    the start, never changed. ``env`` (optional) gets ``env.unwrapped.set_criterion`` at every
-    change and at construction.
+    The curriculum holds no environment: the training loop reads :attr:`criterion` before each
+    episode and passes it to ``env.reset(options={"criterion": ...})``.
+    :meth:`fixed_goal` is the fixed criterion of the non-curriculum methods.
     """
 
-    def __init__(
-        self,
-        schedule: Schedule,
-        success_score: float = SUCCESS_SCORE,
-        *,
-        enabled: bool = True,
-        env=None,
-    ) -> None:
+    def __init__(self, schedule: Schedule, success_score: float = SUCCESS_SCORE) -> None:
         self.schedule = schedule
         self.success_score = float(success_score)
-        self.enabled = bool(enabled)
-        self.level = 0 if enabled else schedule.final_level
+        self.level = 0
         self.n_consecutive = 0
         self.recent: deque[bool] = deque(maxlen=schedule.episodes_window)  # this level's last W episodes
-        self.env = env
-        self.apply()
+
+    @classmethod
+    def fixed_goal(cls, schedule: Schedule, success_score: float = SUCCESS_SCORE) -> "StepwiseCurriculum":
+        """The final goal from the start, never changed (the methods without a curriculum).
+
+        It is a curriculum already at its last level, so it never moves.
+        """
+        curriculum = cls(schedule, success_score)
+        curriculum.level = schedule.final_level
+        return curriculum
 
     @property
     def criterion(self) -> Criterion:
@@ -119,18 +120,8 @@ class StepwiseCurriculum(EpisodeHook):
         """The final goal is in force."""
         return self.level == self.schedule.final_level
 
-    def attach(self, env) -> None:
-        """Drive ``env`` from now on and set the current criterion on it."""
-        self.env = env
-        self.apply()
-
-    def apply(self) -> None:
-        """Set the current criterion on the attached environment."""
-        if self.env is not None:
-            self.env.unwrapped.set_criterion(self.criterion)
-
     def _on_episode_end(self, score: float) -> bool:
-        if not self.enabled or self.is_final:
+        if self.is_final:
             return False
         success = score >= self.success_score
         self.n_consecutive = self.n_consecutive + 1 if success else 0
@@ -140,7 +131,6 @@ class StepwiseCurriculum(EpisodeHook):
             self.level += 1
             self.n_consecutive = 0
             self.recent.clear()
-            self.apply()
             return True
         return False
 
@@ -149,10 +139,9 @@ class StepwiseCurriculum(EpisodeHook):
         return {"level": self.level, "n_consecutive": self.n_consecutive, "recent": [bool(x) for x in self.recent]}
 
     def load_state_dict(self, state: dict[str, Any]) -> None:
-        """Restore the level and the counts, and set the criterion on the environment."""
+        """Restore the level and the counts."""
         self.level = int(state["level"])
         self.n_consecutive = int(state["n_consecutive"])
         # A checkpoint from before the window knew only the run of successes in a row.
         recent = state.get("recent", [True] * self.n_consecutive)
         self.recent = deque((bool(x) for x in recent), maxlen=self.schedule.episodes_window)
-        self.apply()

@@ -170,12 +170,11 @@ def train(
         agent_cfg, obs_shape, int(np.prod(env.action_space.shape)), cfg.seed,
         updates=cfg.updates, learning_starts=cfg.learning_starts, mission=cfg.mission,
     )
-    curriculum = StepwiseCurriculum(
-        Schedule.for_mission(cfg.mission, agent_cfg.curriculum),
-        agent_cfg.success_score,
-        enabled=agent_cfg.stepwise_curriculum,
-        env=env,
-    )
+    schedule = Schedule.for_mission(cfg.mission, agent_cfg.curriculum)
+    if agent_cfg.stepwise_curriculum:
+        curriculum = StepwiseCurriculum(schedule, agent_cfg.success_score)
+    else:
+        curriculum = StepwiseCurriculum.fixed_goal(schedule, agent_cfg.success_score)
     start = 0
     wall_before = 0.0
     recent: deque[int] = deque(maxlen=100)
