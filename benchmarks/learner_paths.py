@@ -16,7 +16,9 @@ import argparse
 import os
 import time
 
-os.environ.setdefault("XLA_FLAGS", "--xla_cpu_multi_thread_eigen=false intra_op_parallelism_threads=1")
+from sesac.threads import THREAD_ENV  # imports no JAX, which must start with the flag set
+
+os.environ.setdefault("XLA_FLAGS", THREAD_ENV["XLA_FLAGS"])
 
 import jax  # noqa: E402
 import numpy as np  # noqa: E402

@@ -20,9 +20,9 @@ def test_paper_defaults():
     assert (s.replay_capacity, s.positive_capacity, s.positive_ratio) == (100_000, 100_000, 0.75)
     assert (s.cool_down_threshold, s.alpha_cool, s.cool_down_mode) == (50, 0.01, "cumulative")
     c = a.curriculum
-    assert (c.pam_initial_radius_km, c.pam_final_radius_km, c.pam_step_km, c.pam_n_required) == (2.0, 0.1, 0.1, 5)
-    assert (c.mtcm_initial_distance_km, c.mtcm_final_distance_km, c.mtcm_n_required) == (3.5, 2.4, 10)
-    assert (c.mtcm_initial_angle_deg, c.mtcm_final_angle_deg, c.mtcm_angle_step_deg) == (45.0, 12.0, 3.0)
+    assert (c.pam.initial_radius_km, c.pam.final_radius_km, c.pam.step_km, c.pam.n_required) == (2.0, 0.1, 0.1, 5)
+    assert (c.mtcm.initial_distance_km, c.mtcm.final_distance_km, c.mtcm.n_required) == (3.5, 2.4, 10)
+    assert (c.mtcm.initial_angle_deg, c.mtcm.final_angle_deg, c.mtcm.angle_step_deg) == (45.0, 12.0, 3.0)
 
 
 def test_presets_are_one_config_with_parts_switched_on():
@@ -78,7 +78,7 @@ def test_train_config_validation():
 
 def test_curriculum_window_override():
     cfg = tyro.cli(TrainConfig, args=["--method", "sesac", "--curriculum-window", "10"])
-    assert (cfg.agent.curriculum.pam_window, cfg.agent.curriculum.mtcm_window) == (10, 10)
-    assert TrainConfig(method="sesac").agent.curriculum.pam_window is None  # the paper: N in a row
+    assert (cfg.agent.curriculum.pam.window, cfg.agent.curriculum.mtcm.window) == (10, 10)
+    assert TrainConfig(method="sesac").agent.curriculum.pam.window is None  # the paper: N in a row
     with pytest.raises(ValueError, match=r"at least the curriculum's N \(10\)"):
         TrainConfig(mission="mtcm", method="sesac", curriculum_window=9)

@@ -6,7 +6,7 @@ import random
 
 import pytest
 
-from sesac.config import CurriculumConfig
+from sesac.config import CurriculumConfig, MtcmCurriculumConfig, PamCurriculumConfig
 from sesac.curriculum import Schedule, StepwiseCurriculum
 from sesac.envs.criteria import MtcmCriterion, PamCriterion
 
@@ -46,7 +46,7 @@ def test_schedule_errors():
     with pytest.raises(ValueError, match="mission"):
         Schedule.for_mission("dogfight")
     with pytest.raises(ValueError, match="whole number"):
-        Schedule.for_mission("pam", CurriculumConfig(pam_step_km=0.3))
+        Schedule.for_mission("pam", CurriculumConfig(pam=PamCurriculumConfig(step_km=0.3)))
 
 
 def test_steps_after_n_consecutive_successes_and_resets_on_failure():
@@ -90,7 +90,7 @@ def test_window_rule_levels_up_at_n_successes_among_the_last_w():
     # N = 5 successes among the last W = 10 episodes at this level (a variant), by hand:
     # episodes 0-9 succeed at 0, 2, 4, 6 (4 in the window); 10 fails (window 1-10: 3);
     # 11 succeeds (2-11: 4); 12 succeeds but 2 leaves (3-12: 4); 13 succeeds (4-13: 5).
-    cur = StepwiseCurriculum(Schedule.for_mission("pam", CurriculumConfig(pam_window=10)), 490.0)
+    cur = StepwiseCurriculum(Schedule.for_mission("pam", CurriculumConfig(pam=PamCurriculumConfig(window=10))), 490.0)
     env = _Criteria(cur)
     first = [500, 0, 500, 0, 500, 0, 500, 0, 0, 0, 0]
     assert not any(env.on_episode_end(s) for s in first)
@@ -98,20 +98,20 @@ def test_window_rule_levels_up_at_n_successes_among_the_last_w():
     assert [env.on_episode_end(500) for _ in range(3)] == [False, False, True]
     assert cur.level == 1 and env.criteria[-1] == PamCriterion(1.9) and len(cur.recent) == 0
     with pytest.raises(ValueError, match="at least N"):
-        Schedule.for_mission("pam", CurriculumConfig(pam_window=4))
+        Schedule.for_mission("pam", CurriculumConfig(pam=PamCurriculumConfig(window=4)))
 
 
 def test_window_of_n_is_n_in_a_row():
     rng = random.Random(0)
     scores = [rng.choice((0.0, 500.0, 500.0, 500.0)) for _ in range(2000)]
     a = StepwiseCurriculum(Schedule.for_mission("mtcm"))
-    b = StepwiseCurriculum(Schedule.for_mission("mtcm", CurriculumConfig(mtcm_window=10)))
+    b = StepwiseCurriculum(Schedule.for_mission("mtcm", CurriculumConfig(mtcm=MtcmCurriculumConfig(window=10))))
     assert [a.on_episode_end(s) for s in scores] == [b.on_episode_end(s) for s in scores]
     assert a.level == b.level > 0
 
 
 def test_window_state_round_trip_and_an_old_checkpoint():
-    sched = Schedule.for_mission("pam", CurriculumConfig(pam_window=10))
+    sched = Schedule.for_mission("pam", CurriculumConfig(pam=PamCurriculumConfig(window=10)))
     a = StepwiseCurriculum(sched)
     for s in (500, 0, 500, 0, 500, 500):
         a.on_episode_end(s)

@@ -26,13 +26,14 @@ from typing import Any
 
 import numpy as np
 
-from sesac.experiments.grid import THREAD_ENV  # imports no JAX: the one-thread flags, defined once
+from sesac.config import NetworkConfig, SACConfig
+from sesac.threads import THREAD_ENV
 
 _XLA_ONE_THREAD = THREAD_ENV["XLA_FLAGS"]
 OBS_SHAPE = (15, 18)
 ACTION_DIM = 4
-BATCH = 128
-HIDDEN = (128, 64, 32, 32)
+BATCH = SACConfig.batch_size
+HIDDEN = NetworkConfig.hidden_sizes
 
 
 def _pin_xla() -> bool:
@@ -64,8 +65,7 @@ class _Ours:
 
         self.jax = jax
         cfg = preset("sac")
-        cfg = dataclasses.replace(cfg, network=dataclasses.replace(cfg.network, hidden_sizes=HIDDEN,
-                                                                   encoder_channels=encoder_channels))
+        cfg = dataclasses.replace(cfg, network=dataclasses.replace(cfg.network, encoder_channels=encoder_channels))
         self.learner = SACLearner(cfg, OBS_SHAPE, ACTION_DIM, seed, learning_starts=0)
         buf = self.learner.replay
         frames, actions, rewards = _fill(n_transitions, np.random.default_rng(seed))

@@ -16,6 +16,7 @@ from pathlib import Path
 from typing import Literal, get_args
 
 from sesac.checks import check_aircraft, check_out_dir, check_rates, finite, require
+from sesac.envs.criteria import MtcmCriterion, PamCriterion
 
 Algorithm = Literal["sac", "ppo"]
 CoolDownMode = Literal["cumulative", "consecutive"]
@@ -113,38 +114,73 @@ class PPOConfig:
 
 
 @dataclass(frozen=True)
-class CurriculumConfig:
-    """The stepwise curriculum of Algorithm 2 and Table 4, per mission."""
+class PamCurriculumConfig:
+    """PAM's stepwise curriculum (Algorithm 2, Table 4): the success radius shrinks level by level."""
 
-    pam_initial_radius_km: float = 2.0
-    """PAM initial goal: success radius G."""
-    pam_final_radius_km: float = 0.1
-    """PAM final goal G_final."""
-    pam_step_km: float = 0.1
-    """PAM step C (the radius shrinks by this much per level)."""
-    pam_n_required: int = 5
-    """PAM N: consecutive successes that complete a level."""
-    pam_window: int | None = None
-    """PAM level-up window W: N successes among the last W episodes at a level complete it. None
-    is W = N, Algorithm 2's N in a row (a larger W is a variant, not the paper)."""
-    mtcm_initial_distance_km: float = 3.5
-    """MTCM initial goal: distance behind the target."""
-    mtcm_final_distance_km: float = 2.4
-    """MTCM final goal distance."""
-    mtcm_distance_step_km: float = 0.1
-    """MTCM distance step per level."""
-    mtcm_initial_angle_deg: float = 45.0
-    """MTCM initial AA/HCA limit."""
-    mtcm_final_angle_deg: float = 12.0
-    """MTCM final AA/HCA limit."""
-    mtcm_angle_step_deg: float = 3.0
-    """MTCM AA/HCA step per level."""
-    mtcm_n_required: int = 10
-    """MTCM N: consecutive successes that complete a level."""
-    mtcm_window: int | None = None
-    """MTCM level-up window W (as pam_window)."""
-    mtcm_hold_steps: int = 5
-    """MTCM steps in the cone, in a row, for success (the same at every level)."""
+    initial_radius_km: float = 2.0
+    """Initial goal: success radius G."""
+    final_radius_km: float = PamCriterion.radius_km
+    """Final goal G_final (the environment's own criterion)."""
+    step_km: float = 0.1
+    """Step C: the radius shrinks by this much per level."""
+    n_required: int = 5
+    """N: consecutive successes that complete a level."""
+    window: int | None = None
+    """Level-up window W: N successes among the last W episodes at a level complete it. None is
+    W = N, Algorithm 2's N in a row (a larger W is a variant, not the paper)."""
+
+
+@dataclass(frozen=True)
+class MtcmCurriculumConfig:
+    """MTCM's stepwise curriculum (Algorithm 2, Table 4): the distance and the AA/HCA limit shrink
+    level by level (together; the one with fewer steps waits at its final value)."""
+
+    initial_distance_km: float = 3.5
+    """Initial goal: distance behind the target."""
+    final_distance_km: float = MtcmCriterion.distance_km
+    """Final goal distance (the environment's own criterion)."""
+    distance_step_km: float = 0.1
+    """Distance step per level."""
+    initial_angle_deg: float = 45.0
+    """Initial AA/HCA limit."""
+    final_angle_deg: float = MtcmCriterion.angle_deg
+    """Final AA/HCA limit (the environment's own criterion)."""
+    angle_step_deg: float = 3.0
+    """AA/HCA step per level."""
+    n_required: int = 10
+    """N: consecutive successes that complete a level."""
+    window: int | None = None
+    """Level-up window W (as PAM's)."""
+    hold_steps: int = MtcmCriterion.hold_steps
+    """Steps in the cone, in a row, for success (the same at every level)."""
+
+
+@dataclass(frozen=True)
+class CurriculumConfig:
+    """The stepwise curriculum's schedule of each mission."""
+
+    pam: PamCurriculumConfig = field(default_factory=PamCurriculumConfig)
+    """The precision approach's schedule."""
+    mtcm: MtcmCurriculumConfig = field(default_factory=MtcmCurriculumConfig)
+    """The moving-target chase's schedule."""
+
+    def for_mission(self, mission: str) -> PamCurriculumConfig | MtcmCurriculumConfig:
+        """The schedule of ``mission``, checked: N at least 1, and the window W at least N.
+
+        The check is made here, for one mission, because a run's window applies to both
+        schedules and only its own mission's N bounds it.
+        """
+        if mission not in MISSIONS:
+            raise ValueError(f"unknown mission {mission!r}; choose 'pam' or 'mtcm'")
+        schedule = getattr(self, mission)
+        n, w = schedule.n_required, schedule.window
+        require(n >= 1, "the curriculum's N", n, "at least 1")
+        if w is not None and w < n:
+            raise ValueError(
+                f"the level-up window (--curriculum-window) must be at least the curriculum's N ({n}), got {w}: "
+                "N successes among the last W episodes need W at least N"
+            )
+        return schedule
 
 
 @dataclass(frozen=True)
@@ -307,14 +343,17 @@ class TrainConfig:
         if self.encoder_channels is not None:
             net["encoder_channels"] = self.encoder_channels
         ppo = {"n_steps": self.ppo_n_steps} if self.ppo_n_steps is not None else {}
-        w = self.curriculum_window
-        cur = {"pam_window": w, "mtcm_window": w} if w is not None else {}
+        curriculum = base.curriculum
+        if self.curriculum_window is not None:
+            w = self.curriculum_window
+            curriculum = CurriculumConfig(dataclasses.replace(curriculum.pam, window=w),
+                                          dataclasses.replace(curriculum.mtcm, window=w))
         return dataclasses.replace(
             base,
             sac=dataclasses.replace(base.sac, **sac),
             ppo=dataclasses.replace(base.ppo, **ppo),
             network=dataclasses.replace(base.network, **net),
-            curriculum=dataclasses.replace(base.curriculum, **cur),
+            curriculum=curriculum,
             **top,
         )
 
@@ -346,11 +385,7 @@ class TrainConfig:
                 require(ok(value), option, value, allowed)
         if self.relabel:
             require(self.method != "ppo", "--relabel", self.method, "used with a SAC-family method (PPO keeps no buffer)")
-        if self.curriculum_window is not None:
-            cur = preset(self.method).curriculum
-            n = cur.mtcm_n_required if self.mission == "mtcm" else cur.pam_n_required
-            require(self.curriculum_window >= n, "--curriculum-window", self.curriculum_window,
-                    f"at least the curriculum's N ({n})")
+        self.agent.curriculum.for_mission(self.mission)
 
     def validate(self) -> None:
         """Checks that need the file system or the JSBSim data; ``sesac train`` runs them first."""

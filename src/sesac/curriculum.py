@@ -35,19 +35,16 @@ def _n_steps(initial: float, final: float, step: float) -> int:
 
 @dataclass(frozen=True)
 class Schedule:
-    """The criteria of all levels of one mission, from the initial (0) to the final goal."""
+    """The criteria of all levels of one mission, from the initial (0) to the final goal.
+
+    Made by :meth:`for_mission` from a checked :class:`~sesac.config.CurriculumConfig`.
+    """
 
     mission: str
     levels: tuple[Criterion, ...]
     n_required: int
     window: int | None = None
     """N successes among the last ``window`` episodes at a level complete it; None: N in a row."""
-
-    def __post_init__(self) -> None:
-        if self.n_required < 1:
-            raise ValueError(f"the curriculum's N must be at least 1, got {self.n_required}")
-        if self.window is not None and self.window < self.n_required:
-            raise ValueError(f"the level-up window ({self.window}) must be at least N ({self.n_required})")
 
     @property
     def episodes_window(self) -> int:
@@ -62,27 +59,25 @@ class Schedule:
     @classmethod
     def for_mission(cls, mission: str, cfg: CurriculumConfig = CurriculumConfig()) -> "Schedule":
         """Table 4's schedule of ``mission`` ("pam" or "mtcm"), from ``cfg``."""
+        c = cfg.for_mission(mission)
         if mission == "pam":
-            n = _n_steps(cfg.pam_initial_radius_km, cfg.pam_final_radius_km, cfg.pam_step_km)
+            n = _n_steps(c.initial_radius_km, c.final_radius_km, c.step_km)
             levels = tuple(
-                PamCriterion(radius_km=round(cfg.pam_initial_radius_km - i * cfg.pam_step_km, _DECIMALS))
-                for i in range(n + 1)
+                PamCriterion(radius_km=round(c.initial_radius_km - i * c.step_km, _DECIMALS)) for i in range(n + 1)
             )
-            return cls("pam", levels, cfg.pam_n_required, cfg.pam_window)
-        if mission == "mtcm":
-            n_d = _n_steps(cfg.mtcm_initial_distance_km, cfg.mtcm_final_distance_km, cfg.mtcm_distance_step_km)
-            n_a = _n_steps(cfg.mtcm_initial_angle_deg, cfg.mtcm_final_angle_deg, cfg.mtcm_angle_step_deg)
+        else:
+            n_d = _n_steps(c.initial_distance_km, c.final_distance_km, c.distance_step_km)
+            n_a = _n_steps(c.initial_angle_deg, c.final_angle_deg, c.angle_step_deg)
             # Both shrink together; if one has fewer steps it waits at its final value.
             levels = tuple(
                 MtcmCriterion(
-                    distance_km=round(cfg.mtcm_initial_distance_km - min(i, n_d) * cfg.mtcm_distance_step_km, _DECIMALS),
-                    angle_deg=round(cfg.mtcm_initial_angle_deg - min(i, n_a) * cfg.mtcm_angle_step_deg, _DECIMALS),
-                    hold_steps=cfg.mtcm_hold_steps,
+                    distance_km=round(c.initial_distance_km - min(i, n_d) * c.distance_step_km, _DECIMALS),
+                    angle_deg=round(c.initial_angle_deg - min(i, n_a) * c.angle_step_deg, _DECIMALS),
+                    hold_steps=c.hold_steps,
                 )
                 for i in range(max(n_d, n_a) + 1)
             )
-            return cls("mtcm", levels, cfg.mtcm_n_required, cfg.mtcm_window)
-        raise ValueError(f"unknown mission {mission!r}; choose 'pam' or 'mtcm'")
+        return cls(mission, levels, c.n_required, c.window)
 
 
 class StepwiseCurriculum(EpisodeHook):

@@ -81,12 +81,10 @@ def load_policy(run_dir: Path, obs_shape: tuple[int, ...], action_dim: int):
     import jax
     import jax.numpy as jnp
 
-    from sesac.agents.networks import Actor
+    from sesac.agents.networks import make_actor
 
     agent = load_train_config(run_dir).agent
-    net = agent.network
-    actor = Actor(action_dim, tuple(net.hidden_sizes), net.encoder_channels, net.log_std_min, net.log_std_max,
-                  state_dependent_std=agent.algorithm == "sac")
+    actor = make_actor(agent.network, action_dim, state_dependent_std=agent.algorithm == "sac")
     template = actor.init(jax.random.PRNGKey(0), jnp.zeros((1, *obs_shape), jnp.float32))
     return actor, read_policy(run_dir, template)
 

@@ -119,9 +119,19 @@ def upgrade_config(saved: dict[str, Any]) -> dict[str, Any]:
     """A ``config.yaml`` mapping of any version in the current layout.
 
     Earlier versions recorded ``out``, the folder's own path (dropped: the folder is where it
-    lies).
+    lies), and kept the curriculum as one flat section of ``pam_*`` and ``mtcm_*`` fields
+    (now a ``pam`` and an ``mtcm`` section).
     """
-    return {k: v for k, v in saved.items() if k != "out"}
+    upgraded = {k: v for k, v in saved.items() if k != "out"}
+    agent = upgraded.get("agent")
+    curriculum = agent.get("curriculum") if isinstance(agent, dict) else None
+    if isinstance(curriculum, dict) and any(k.startswith(("pam_", "mtcm_")) for k in curriculum):
+        nested: dict[str, Any] = {}
+        for key, value in curriculum.items():
+            mission, _, name = key.partition("_")
+            nested.setdefault(mission, {})[name] = value
+        upgraded["agent"] = dict(agent, curriculum=nested)
+    return upgraded
 
 
 def read_config(run_dir: str | Path) -> dict[str, Any]:

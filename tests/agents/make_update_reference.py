@@ -15,6 +15,7 @@ from jax.flatten_util import ravel_pytree
 
 from sesac.agents import sac
 from sesac.agents.buffers import Transitions
+from sesac.config import SACConfig
 
 
 def reference_inputs(batch_size: int = 32, seed: int = 0):
@@ -30,7 +31,7 @@ def reference_inputs(batch_size: int = 32, seed: int = 0):
 
 
 def main() -> None:
-    nets = sac.make_nets(4, tau=5e-3)
+    nets = sac.make_nets(4, sac=SACConfig(tau=5e-3))
     state = sac.init_state(nets, jax.random.PRNGKey(0), (15, 18))
     batch = reference_inputs()
     out = {}

@@ -14,7 +14,7 @@ from sesac.agents.buffers import ReplayBuffer
 from sesac.agents.networks import TemporalEncoder, to_env_action
 from sesac.agents.cool_down import CoolDownAlpha
 from sesac.agents.sac import SACLearner
-from sesac.config import preset
+from sesac.config import NetworkConfig, SACConfig, preset
 from sesac.run_folder import load_checkpoint, save_checkpoint
 
 OBS = (15, 18)
@@ -57,7 +57,7 @@ def test_to_env_action_maps_unit_box_to_env_box():
 
 
 def test_update_moves_targets_by_tau_and_tunes_alpha_only_when_asked():
-    nets = sac.make_nets(4, tau=0.5, hidden_sizes=(16, 16))
+    nets = sac.make_nets(4, NetworkConfig(hidden_sizes=(16, 16)), SACConfig(tau=0.5))
     state = sac.init_state(nets, jax.random.PRNGKey(0), OBS)
     buf = ReplayBuffer(100)
     buf.start_episode(np.zeros(18))

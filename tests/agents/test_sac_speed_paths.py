@@ -15,7 +15,7 @@ from jax.flatten_util import ravel_pytree
 
 from sesac.agents import sac
 from sesac.agents.buffers import MixedSampler, ReplayBuffer
-from sesac.config import preset
+from sesac.config import SACConfig, preset
 
 from tests.agents.make_update_reference import reference_inputs
 
@@ -24,7 +24,7 @@ REFERENCE = Path(__file__).parent / "data" / "sac_update_reference.npz"
 
 def test_three_updates_match_the_reference_implementation_within_float_tolerance():
     ref = np.load(REFERENCE)
-    nets = sac.make_nets(4, tau=5e-3)
+    nets = sac.make_nets(4, sac=SACConfig(tau=5e-3))
     state = sac.init_state(nets, jax.random.PRNGKey(0), (15, 18))
     batch = reference_inputs()
     for i in range(3):
@@ -37,7 +37,7 @@ def test_three_updates_match_the_reference_implementation_within_float_tolerance
 
 
 def test_a_traced_false_tune_flag_leaves_alpha_as_the_static_one_does():
-    nets = sac.make_nets(4, tau=5e-3)
+    nets = sac.make_nets(4, sac=SACConfig(tau=5e-3))
     state = sac.init_state(nets, jax.random.PRNGKey(0), (15, 18))
     batch = reference_inputs(batch_size=8)
     log_alpha = float(state.log_alpha)

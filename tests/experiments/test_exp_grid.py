@@ -15,8 +15,9 @@ import pytest
 import tyro
 import yaml
 
-from sesac.experiments.grid import THREAD_ENV, CompareArgs, GridError, compare_cli, parse_grid, run_grid
+from sesac.experiments.grid import CompareArgs, GridError, compare_cli, parse_grid, run_grid
 from sesac.experiments.layout import read_grid_file, run_dir
+from sesac.threads import THREAD_ENV
 from tests.experiments import exp_fakes
 from tests.experiments.exp_fakes import failing_run, fake_run, forbidden_run, interrupted_run
 

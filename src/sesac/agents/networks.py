@@ -20,6 +20,8 @@ import jax
 import jax.numpy as jnp
 import numpy as np
 
+from sesac.config import NetworkConfig
+
 
 def _mean_kernel_init(key: jax.Array, shape: tuple[int, ...], dtype=jnp.float32) -> jax.Array:
     """Start every kernel as the window's mean, plus a little noise to tell channels apart.
@@ -87,14 +89,15 @@ class Actor(nn.Module):
 
     ``state_dependent_std`` (SAC) makes log-std an output of the network, clipped to
     [``log_std_min``, ``log_std_max``]; otherwise (PPO) it is one free parameter per action.
+    The sizes come from a :class:`~sesac.config.NetworkConfig` (:func:`make_actor`).
     """
 
     action_dim: int
-    hidden_sizes: Sequence[int] = (128, 64, 32, 32)
-    encoder_channels: int = 1
-    log_std_min: float = -20.0
-    log_std_max: float = 2.0
-    state_dependent_std: bool = True
+    hidden_sizes: Sequence[int]
+    encoder_channels: int
+    log_std_min: float
+    log_std_max: float
+    state_dependent_std: bool
 
     @nn.compact
     def __call__(self, obs: jax.Array) -> tuple[jax.Array, jax.Array]:
@@ -110,8 +113,8 @@ class Actor(nn.Module):
 class Critic(nn.Module):
     """Q(s, a): the encoded window and the unit-box action, through the trunk, to one value."""
 
-    hidden_sizes: Sequence[int] = (128, 64, 32, 32)
-    encoder_channels: int = 1
+    hidden_sizes: Sequence[int]
+    encoder_channels: int
 
     @nn.compact
     def __call__(self, obs: jax.Array, action: jax.Array) -> jax.Array:
@@ -128,8 +131,8 @@ class Critic(nn.Module):
 class TwinCritic(nn.Module):
     """Two independent critics evaluated in one vectorized call; output shape (2, batch)."""
 
-    hidden_sizes: Sequence[int] = (128, 64, 32, 32)
-    encoder_channels: int = 1
+    hidden_sizes: Sequence[int]
+    encoder_channels: int
 
     @nn.compact
     def __call__(self, obs: jax.Array, action: jax.Array) -> jax.Array:
@@ -147,13 +150,25 @@ class TwinCritic(nn.Module):
 class ValueNet(nn.Module):
     """V(s) for PPO: the same encoder and trunk as the critics, without the action."""
 
-    hidden_sizes: Sequence[int] = (128, 64, 32, 32)
-    encoder_channels: int = 1
+    hidden_sizes: Sequence[int]
+    encoder_channels: int
 
     @nn.compact
     def __call__(self, obs: jax.Array) -> jax.Array:
         h = MLP(self.hidden_sizes)(encode(obs, self.encoder_channels))
         return nn.Dense(1)(h).squeeze(-1)
+
+
+def make_actor(network: NetworkConfig, action_dim: int, *, state_dependent_std: bool) -> Actor:
+    """The actor of ``network``'s sizes: SAC's (``state_dependent_std``) or PPO's."""
+    return Actor(
+        action_dim,
+        tuple(network.hidden_sizes),
+        network.encoder_channels,
+        network.log_std_min,
+        network.log_std_max,
+        state_dependent_std=state_dependent_std,
+    )
 
 
 def tanh_gaussian_sample(mean: jax.Array, log_std: jax.Array, key: jax.Array) -> tuple[jax.Array, jax.Array]:

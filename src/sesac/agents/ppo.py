@@ -24,9 +24,9 @@ import numpy as np
 import optax
 
 from sesac.agents.checkpointing import core_checkpoint, core_restore
-from sesac.agents.networks import Actor, ValueNet, gaussian_log_prob
+from sesac.agents.networks import Actor, ValueNet, gaussian_log_prob, make_actor
 from sesac.agents.cool_down import CoolDownAlpha
-from sesac.config import PPOConfig
+from sesac.config import NetworkConfig, PPOConfig
 
 
 class PPONets(NamedTuple):
@@ -60,11 +60,11 @@ class PPOBatch(NamedTuple):
 
 
 @lru_cache(maxsize=32)
-def make_nets(action_dim: int, hidden_sizes: tuple[int, ...], encoder_channels: int, c: PPOConfig) -> PPONets:
+def make_nets(action_dim: int, network: NetworkConfig, c: PPOConfig) -> PPONets:
     """Modules and optimizer; cached so that the jitted update compiles once per process."""
     return PPONets(
-        actor=Actor(action_dim, hidden_sizes, encoder_channels, state_dependent_std=False),
-        value=ValueNet(hidden_sizes, encoder_channels),
+        actor=make_actor(network, action_dim, state_dependent_std=False),
+        value=ValueNet(tuple(network.hidden_sizes), network.encoder_channels),
         opt=optax.chain(optax.clip_by_global_norm(c.max_grad_norm), optax.adam(c.learning_rate)),
         clip_range=c.clip_range,
         ent_coef=c.ent_coef,
@@ -142,9 +142,8 @@ class PPOLearner:
 
     def __init__(self, agent_cfg, obs_shape: tuple[int, int], action_dim: int, seed: int, **_: Any) -> None:
         c = agent_cfg.ppo
-        net = agent_cfg.network
         self.cfg = agent_cfg
-        self.nets = make_nets(action_dim, tuple(net.hidden_sizes), net.encoder_channels, c)
+        self.nets = make_nets(action_dim, agent_cfg.network, c)
         key = jax.random.PRNGKey(seed)
         k_a, k_v, self.key = jax.random.split(key, 3)
         obs = jnp.zeros((1, *obs_shape), jnp.float32)

@@ -17,6 +17,7 @@ from typing import NamedTuple
 
 import numpy as np
 
+from sesac.envs.criteria import MtcmCriterion
 from sesac.envs.rewards import MTCM_RELABEL_FIELDS, PAM_RELABEL_FIELDS, mtcm_relabel, pam_relabel
 
 
@@ -62,7 +63,7 @@ class Relabeler(NamedTuple):
         return float(rewards[: end + 1].sum())
 
 
-def for_mission(mission: str, hold_steps: int = 5) -> Relabeler:
+def for_mission(mission: str, hold_steps: int = MtcmCriterion.hold_steps) -> Relabeler:
     """The relabeler of ``mission`` ("pam" or "mtcm"; MTCM's streak of ``hold_steps``)."""
     if mission == "pam":
         return Relabeler("pam", PAM_RELABEL_FIELDS, 1)

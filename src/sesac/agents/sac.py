@@ -29,9 +29,10 @@ from sesac.agents.buffers import (
     BufferArrays, EpisodeBuffer, MixedSampler, ReplayBuffer, Transitions, gather_transitions,
 )
 from sesac.agents.checkpointing import core_checkpoint, core_restore
-from sesac.agents.networks import Actor, TwinCritic, tanh_gaussian_sample
 from sesac.agents.cool_down import CoolDownAlpha
+from sesac.agents.networks import Actor, TwinCritic, make_actor, tanh_gaussian_sample
 from sesac.agents.relabel import Relabeler, for_mission
+from sesac.config import AgentConfig, NetworkConfig, SACConfig
 
 
 class SACNets(NamedTuple):
@@ -60,36 +61,33 @@ class SACState:
     alpha_opt_state: Any
 
 
-@lru_cache(maxsize=32)
 def make_nets(
-    action_dim: int,
-    *,
-    hidden_sizes=(128, 64, 32, 32),
-    encoder_channels: int = 1,
-    log_std_min: float = -20.0,
-    log_std_max: float = 2.0,
-    actor_lr: float = 1e-4,
-    critic_lr: float = 1e-3,
-    alpha_lr: float = 1e-3,
-    gamma: float = 0.99,
-    tau: float = 1e-4,
-    target_entropy: float | None = None,
+    action_dim: int, network: NetworkConfig = NetworkConfig(), sac: SACConfig = SACConfig(), gamma: float = AgentConfig.gamma
 ) -> SACNets:
-    """Build the modules and Adam optimizers; ``target_entropy=None`` means ``-action_dim``.
+    """The modules and Adam optimizers of ``network``'s sizes and ``sac``'s learning rates and tau;
+    ``sac.target_entropy=None`` means ``-action_dim``.
 
-    Cached: equal settings give the very same object, so the jitted update (static in ``nets``)
-    compiles once per process, not once per learner.
+    Equal settings give the very same object, so the jitted update (static in ``nets``) compiles
+    once per process, not once per learner.
     """
-    hidden_sizes = tuple(hidden_sizes)
+    return _make_nets(action_dim, network, sac.actor_lr, sac.critic_lr, sac.alpha_lr, float(gamma), sac.tau,
+                      sac.target_entropy)
+
+
+@lru_cache(maxsize=32)
+def _make_nets(action_dim: int, network: NetworkConfig, actor_lr: float, critic_lr: float, alpha_lr: float,
+               gamma: float, tau: float, target_entropy: float | None) -> SACNets:
+    # Cached on the settings the networks use only: learners that differ elsewhere (buffers,
+    # cool-down) share one compiled update.
     return SACNets(
-        actor=Actor(action_dim, hidden_sizes, encoder_channels, log_std_min, log_std_max, True),
-        critic=TwinCritic(hidden_sizes, encoder_channels),
+        actor=make_actor(network, action_dim, state_dependent_std=True),
+        critic=TwinCritic(tuple(network.hidden_sizes), network.encoder_channels),
         # One flat vector per network for Adam: a handful of fused ops instead of one per leaf
         # (the same arithmetic; +3 % updates/s measured).
         actor_opt=optax.flatten(optax.adam(actor_lr)),
         critic_opt=optax.flatten(optax.adam(critic_lr)),
         alpha_opt=optax.adam(alpha_lr),
-        gamma=float(gamma),
+        gamma=gamma,
         tau=float(tau),
         target_entropy=float(-action_dim if target_entropy is None else target_entropy),
     )
@@ -283,29 +281,16 @@ class SACLearner:
     def __init__(self, agent_cfg, obs_shape: tuple[int, int], action_dim: int, seed: int, *,
                  updates: str = "episode", learning_starts: int = 1000, mission: str = "pam") -> None:
         sac_cfg = agent_cfg.sac
-        net = agent_cfg.network
         self.cfg = agent_cfg
         self.updates = updates
         self.learning_starts = int(learning_starts)
-        self.nets = make_nets(
-            action_dim,
-            hidden_sizes=tuple(net.hidden_sizes),
-            encoder_channels=net.encoder_channels,
-            log_std_min=net.log_std_min,
-            log_std_max=net.log_std_max,
-            actor_lr=sac_cfg.actor_lr,
-            critic_lr=sac_cfg.critic_lr,
-            alpha_lr=sac_cfg.alpha_lr,
-            gamma=agent_cfg.gamma,
-            tau=sac_cfg.tau,
-            target_entropy=sac_cfg.target_entropy,
-        )
+        self.nets = make_nets(action_dim, agent_cfg.network, sac_cfg, agent_cfg.gamma)
         key = jax.random.PRNGKey(seed)
         init_key, self.key = jax.random.split(key)
         self.state = init_state(self.nets, init_key, tuple(obs_shape), sac_cfg.init_alpha)
         self.rng = np.random.default_rng(np.random.SeedSequence([seed, 0x5AC]))
         window, frame_dim = obs_shape
-        self.relabeler = for_mission(mission, agent_cfg.curriculum.mtcm_hold_steps) if sac_cfg.relabel else None
+        self.relabeler = for_mission(mission, agent_cfg.curriculum.mtcm.hold_steps) if sac_cfg.relabel else None
         shape = dict(window=window, frame_dim=frame_dim, action_dim=action_dim,
                      relabel_dim=len(self.relabeler.fields) if self.relabeler else 0)
         self.replay = ReplayBuffer(sac_cfg.replay_capacity, **shape)

@@ -39,15 +39,7 @@ from sesac.experiments.layout import (
     write_grid_file,
 )
 from sesac.run_folder import is_finished
-
-#: Environment of a worker: one thread for XLA, OpenMP and BLAS. Set before JAX is imported.
-THREAD_ENV: dict[str, str] = {
-    "XLA_FLAGS": "--xla_cpu_multi_thread_eigen=false intra_op_parallelism_threads=1",
-    "OMP_NUM_THREADS": "1",
-    "OPENBLAS_NUM_THREADS": "1",
-    "MKL_NUM_THREADS": "1",
-}
-
+from sesac.threads import THREAD_ENV
 
 @dataclass(frozen=True)
 class CompareArgs:
