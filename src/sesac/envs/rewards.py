@@ -12,8 +12,6 @@ from sesac.sim.geometry import wrap_angle
 PAM_SUCCESS_REWARD = 500.0
 MTCM_CONE_REWARD = 100.0
 FAILURE_REWARD = -100.0
-SUCCESS_THRESHOLD = 490.0
-"""R_s: the score at and above which the algorithms count an episode as a success (both missions)."""
 
 LOS_WEIGHT = 0.3
 LOS_SIGMA_RAD = math.radians(3.0)
