@@ -1,7 +1,7 @@
 """Gradient steps per second of the learner's two paths, side by side in one process.
 
 - ``per-step``: one jitted update per gradient step, its batch built in numpy (the training
-  path of the grid's commit, a8f8722; today the path of ``updates=step``);
+  path of the grid's commit, a8f8722; today the path of ``update_schedule=step``);
 - ``loop``: an episode's gradient steps in one jitted loop that gathers its own batches
   (today's path of Algorithm 1's updates after each episode).
 

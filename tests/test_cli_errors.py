@@ -27,7 +27,7 @@ CASES = [
     (["train", "--aircraft", "nope"], "--aircraft", "f16"),
     (["train", "--mission", "moon"], "--mission", "pam, mtcm"),
     (["train", "--method", "ddpg"], "--method", "sesac"),
-    (["train", "--updates", "often"], "--updates", "episode"),
+    (["train", "--update-schedule", "often"], "--update-schedule", "episode"),
     (["train", "--positive-ratio", "2"], "--positive-ratio", "[0, 1]"),
     (["train", "--encoder-channels", "-1"], "--encoder-channels", "at least 0"),
     (["train", "--batch-size", "0"], "--batch-size", "at least 1"),

@@ -64,9 +64,9 @@ def test_train_command_parses_with_overrides():
     cfg = tyro.cli(
         TrainConfig,
         args=["--mission", "mtcm", "--method", "sac-p", "--episodes", "3", "--seed", "2", "--out", "x", "--positive-ratio", "0.5",
-              "--updates", "step"],
+              "--update-schedule", "step"],
     )
-    assert (cfg.mission, cfg.method, cfg.episodes, cfg.seed, cfg.out, cfg.updates) == ("mtcm", "sac-p", 3, 2, Path("x"), "step")
+    assert (cfg.mission, cfg.method, cfg.episodes, cfg.seed, cfg.out, cfg.update_schedule) == ("mtcm", "sac-p", 3, 2, Path("x"), "step")
     assert cfg.agent.sac.positive_ratio == 0.5 and cfg.agent.positive_buffer
     assert TrainConfig(method="sac").agent.sac.positive_ratio == 0.75
 

@@ -37,15 +37,18 @@ def test_an_unreadable_config_yaml_is_one_error(tmp_path):
         read_config(tmp_path)
 
 
-def test_a_config_yaml_with_the_flat_curriculum_section_still_resumes(tmp_path):
-    cfg = TrainConfig(method="sesac", episodes=3, curriculum_window=10, out=tmp_path / "run")
+def test_a_config_yaml_of_the_earlier_layout_still_resumes(tmp_path):
+    cfg = TrainConfig(method="sesac", episodes=3, update_schedule="step", curriculum_window=10, out=tmp_path / "run")
     cfg.out.mkdir()
     write_config(cfg.out, cfg)
     saved = yaml.safe_load((cfg.out / "config.yaml").read_text())
-    # The layout of every version before: one flat section, each field prefixed by its mission.
+    assert saved["update_schedule"] == "step" and "updates" not in saved
+    # The layout of every version before: the mode named updates, the folder's path, and one
+    # flat curriculum section, each field prefixed by its mission.
     flat = {f"{m}_{k}": v for m, section in saved["agent"]["curriculum"].items() for k, v in section.items()}
     assert flat["pam_window"] == flat["mtcm_window"] == 10 and flat["mtcm_hold_steps"] == 5
-    old = {**saved, "agent": {**saved["agent"], "curriculum": flat}}
+    top = {("updates" if k == "update_schedule" else k): v for k, v in saved.items()}
+    old = {**top, "out": str(cfg.out), "agent": {**saved["agent"], "curriculum": flat}}
     (cfg.out / "config.yaml").write_text(yaml.safe_dump(old, sort_keys=False))
     assert read_config(cfg.out) == saved
     assert check_config(cfg.out, cfg) == saved and load_train_config(cfg.out) == cfg

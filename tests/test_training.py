@@ -64,14 +64,14 @@ class _CrashAt(ToyReachEnv):
 
 
 @pytest.mark.parametrize(
-    ("method", "updates", "extra"),
+    ("method", "update_schedule", "extra"),
     [("sesac", "episode", {}), ("sac", "step", {}), ("ppo", "episode", {}), ("sesac", "episode", {"relabel": True}),
      ("sesac-plus", "episode", {})],
 )
-def test_resume_equals_uninterrupted(tmp_path, method, updates, extra):
-    full = cfg_for(tmp_path, "full", method=method, updates=updates, **extra)
+def test_resume_equals_uninterrupted(tmp_path, method, update_schedule, extra):
+    full = cfg_for(tmp_path, "full", method=method, update_schedule=update_schedule, **extra)
     train(full, env=toy())
-    part = cfg_for(tmp_path, "part", method=method, updates=updates, **extra)
+    part = cfg_for(tmp_path, "part", method=method, update_schedule=update_schedule, **extra)
     with pytest.raises(RuntimeError, match="simulated crash"):
         train(part, env=_CrashAt(6))  # checkpoint at 4, episodes.csv has 6 rows
     assert len(rows(tmp_path / "part")) == 6

@@ -248,7 +248,7 @@ def to_dict(cfg) -> dict:
     return clean(dataclasses.asdict(cfg))
 
 
-UpdatesMode = Literal["episode", "step"]
+UpdateSchedule = Literal["episode", "step"]
 
 
 @dataclass(frozen=True)
@@ -268,7 +268,7 @@ class TrainConfig:
     """Seed of the networks, the sampling and every episode's reset."""
     out: Path = Path("runs/run")
     """Run folder (created; resumed when it holds a checkpoint)."""
-    updates: UpdatesMode = "episode"
+    update_schedule: UpdateSchedule = "episode"
     """SAC gradient steps: after each episode as many as its steps (Algorithm 1), or one per step."""
     learning_starts: int = 1000
     """Environment steps before the first SAC gradient step (about five PAM episodes)."""

@@ -119,10 +119,12 @@ def upgrade_config(saved: dict[str, Any]) -> dict[str, Any]:
     """A ``config.yaml`` mapping of any version in the current layout.
 
     Earlier versions recorded ``out``, the folder's own path (dropped: the folder is where it
-    lies), and kept the curriculum as one flat section of ``pam_*`` and ``mtcm_*`` fields
-    (now a ``pam`` and an ``mtcm`` section).
+    lies), named the update schedule ``updates`` (now ``update_schedule``: ``updates`` is the
+    count of gradient steps in episodes.csv), and kept the curriculum as one flat section of
+    ``pam_*`` and ``mtcm_*`` fields (now a ``pam`` and an ``mtcm`` section).
     """
-    upgraded = {k: v for k, v in saved.items() if k != "out"}
+    renamed = {"updates": "update_schedule"}
+    upgraded = {renamed.get(k, k): v for k, v in saved.items() if k != "out"}
     agent = upgraded.get("agent")
     curriculum = agent.get("curriculum") if isinstance(agent, dict) else None
     if isinstance(curriculum, dict) and any(k.startswith(("pam_", "mtcm_")) for k in curriculum):

@@ -168,7 +168,7 @@ def train(
     low, high = env.action_space.low, env.action_space.high
     learner = make_learner(
         agent_cfg, obs_shape, int(np.prod(env.action_space.shape)), cfg.seed,
-        updates=cfg.updates, learning_starts=cfg.learning_starts, mission=cfg.mission,
+        update_schedule=cfg.update_schedule, learning_starts=cfg.learning_starts, mission=cfg.mission,
     )
     schedule = Schedule.for_mission(cfg.mission, agent_cfg.curriculum)
     if agent_cfg.stepwise_curriculum:

@@ -3,7 +3,7 @@
 Rollouts are whole episodes: the learner collects episodes until it holds at least ``n_steps``
 transitions, then takes ``n_epochs`` passes of minibatch updates and empties the rollout. Whole
 episodes keep every update at an episode boundary (where checkpoints are written); a time-limit
-truncation bootstraps from the value of the final observation. The training loop's ``updates``
+truncation bootstraps from the value of the final observation. The training loop's ``update_schedule``
 and ``learning_starts`` settings are SAC's; PPO ignores them.
 
 The policy is a tanh-squashed Gaussian with a state-independent log-std, like SAC's actor but

@@ -274,15 +274,15 @@ class SACLearner:
 
     The training loop calls :meth:`act`, :meth:`begin_episode`, :meth:`observe` each step and
     :meth:`end_episode` after each episode; the learner decides when to take gradient steps:
-    with ``updates="episode"`` (Algorithm 1) as many as the episode had steps after it ends,
+    with ``update_schedule="episode"`` (Algorithm 1) as many as the episode had steps after it ends,
     with ``"step"`` one after every step; none before ``learning_starts`` environment steps.
     """
 
     def __init__(self, agent_cfg, obs_shape: tuple[int, int], action_dim: int, seed: int, *,
-                 updates: str = "episode", learning_starts: int = 1000, mission: str = "pam") -> None:
+                 update_schedule: str = "episode", learning_starts: int = 1000, mission: str = "pam") -> None:
         sac_cfg = agent_cfg.sac
         self.cfg = agent_cfg
-        self.updates = updates
+        self.update_schedule = update_schedule
         self.learning_starts = int(learning_starts)
         self.nets = make_nets(action_dim, agent_cfg.network, sac_cfg, agent_cfg.gamma)
         key = jax.random.PRNGKey(seed)
@@ -347,7 +347,7 @@ class SACLearner:
         if self.positive is not None:
             self.episode.add(action, reward, terminated, next_obs[-1], relabel)
         self.env_steps += 1
-        if self.updates == "step":
+        if self.update_schedule == "step":
             self.train(1)
 
     def end_episode(self, score: float, n_steps: int) -> dict[str, float]:
@@ -357,7 +357,7 @@ class SACLearner:
             self.episode.flush_to(self.positive)
         if self.cool_down.on_episode_end(score):
             self.state = self.state.replace(log_alpha=jnp.asarray(math.log(self.cool_down.alpha_cool), jnp.float32))
-        if self.updates == "episode":
+        if self.update_schedule == "episode":
             self.train(n_steps)
         return self._drain_metrics()
 
