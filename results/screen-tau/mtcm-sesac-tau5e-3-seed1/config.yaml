@@ -2,7 +2,6 @@ mission: mtcm
 method: sesac
 episodes: 1000
 seed: 1
-out: results/screen-tau/mtcm-sesac-tau5e-3-seed1
 updates: episode
 learning_starts: 1000
 checkpoint_every: 50

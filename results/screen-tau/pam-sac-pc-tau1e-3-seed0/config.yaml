@@ -2,7 +2,6 @@ mission: pam
 method: sac-pc
 episodes: 1000
 seed: 0
-out: results/screen-tau/pam-sac-pc-tau1e-3-seed0
 updates: episode
 learning_starts: 1000
 checkpoint_every: 50

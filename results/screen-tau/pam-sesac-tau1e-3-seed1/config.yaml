@@ -2,7 +2,6 @@ mission: pam
 method: sesac
 episodes: 1000
 seed: 1
-out: results/screen-tau/pam-sesac-tau1e-3-seed1
 updates: episode
 learning_starts: 1000
 checkpoint_every: 50

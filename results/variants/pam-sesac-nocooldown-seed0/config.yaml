@@ -2,7 +2,6 @@ mission: pam
 method: sesac
 episodes: 3000
 seed: 0
-out: results/variants/pam-sesac-nocooldown-seed0
 updates: episode
 learning_starts: 1000
 checkpoint_every: 50

@@ -2,7 +2,6 @@ mission: mtcm
 method: sac-p
 episodes: 3000
 seed: 2
-out: /work/main/results/grid/mtcm/sac-p/seed2
 updates: episode
 learning_starts: 1000
 checkpoint_every: 50

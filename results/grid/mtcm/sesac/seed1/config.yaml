@@ -2,7 +2,6 @@ mission: mtcm
 method: sesac
 episodes: 3000
 seed: 1
-out: /work/main/results/grid/mtcm/sesac/seed1
 updates: episode
 learning_starts: 1000
 checkpoint_every: 50

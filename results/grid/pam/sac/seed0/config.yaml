@@ -2,7 +2,6 @@ mission: pam
 method: sac
 episodes: 3000
 seed: 0
-out: /work/main/results/grid/pam/sac/seed0
 updates: episode
 learning_starts: 1000
 checkpoint_every: 50

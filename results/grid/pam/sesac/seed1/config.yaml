@@ -2,7 +2,6 @@ mission: pam
 method: sesac
 episodes: 3000
 seed: 1
-out: /work/main/results/grid/pam/sesac/seed1
 updates: episode
 learning_starts: 1000
 checkpoint_every: 50
