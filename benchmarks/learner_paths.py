@@ -1,9 +1,9 @@
 """Gradient steps per second of the learner's two paths, side by side in one process.
 
-- ``per-step``: one jitted update per gradient step, its batch built in numpy (the training
-  path of the grid's commit, a8f8722; today the path of ``update_schedule=step``);
-- ``loop``: an episode's gradient steps in one jitted loop that gathers its own batches
-  (today's path of Algorithm 1's updates after each episode).
+- ``per-step``: one jitted update per gradient step, its batch built in numpy (the path of
+  ``update_schedule=step``, and of every update at the grid's commit, a8f8722);
+- ``loop``: an episode's gradient steps in one jitted loop that gathers its own batches (the
+  path of Algorithm 1's updates after each episode).
 
 Both on the paper's network at batch 128, over a replay buffer of 20,000 transitions (and a
 positive buffer for ``--method sac-p``), alternating rounds, best round reported. Run it pinned

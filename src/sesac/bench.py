@@ -104,17 +104,17 @@ class BenchArgs:
     """Measure the environment (env) or the learner (learner)."""
 
     which: tyro.conf.Positional[Literal["env", "learner"]]
-    """what to measure"""
+    """What to measure."""
     mission: Literal["pam", "mtcm"] = "pam"
-    """mission of the environment benchmark"""
+    """Mission of the environment benchmark."""
     steps: int = 20_000
-    """agent steps per round of the environment benchmark"""
+    """Agent steps per round of the environment benchmark."""
     rounds: int = 3
-    """alternating rounds (the best of each side is reported)"""
+    """Alternating rounds (the best of each side is reported)."""
     seconds: float = 20.0
-    """seconds per side of the learner benchmark"""
+    """Seconds per side of the learner benchmark."""
     json_out: Path | None = None
-    """also write the result as JSON here"""
+    """Also write the result as JSON here."""
 
     def __post_init__(self) -> None:
         """Range checks, each a one-line ValueError naming the option (sesac.checks)."""

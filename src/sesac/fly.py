@@ -30,21 +30,21 @@ class FlyArgs:
     """Fly episodes of a mission with a non-learning pilot and write a picture and a replay."""
 
     mission: Literal["pam", "mtcm"] = "pam"
-    """mission to fly"""
+    """Mission to fly."""
     policy: Literal["random", "scripted"] = "scripted"
-    """pilot: uniformly random actions, or the scripted pursuit pilot"""
+    """Pilot: uniformly random actions, or the scripted pursuit pilot."""
     episodes: int = 1
-    """episodes to fly (the first one is drawn and written as a replay)"""
+    """Episodes to fly (the first one is drawn and written as a replay)."""
     seed: int = 0
-    """seed of the environment and the random pilot"""
+    """Seed of the environment and the random pilot."""
     out: Path | None = None
-    """output folder (default: runs/fly/<mission>-<policy>)"""
+    """Output folder (default: runs/fly/<mission>-<policy>)."""
     aircraft: str = "f16"
-    """JSBSim aircraft"""
+    """JSBSim aircraft model."""
     agent_hz: int = 5
-    """agent decision rate [Hz]"""
+    """Agent decisions per simulated second."""
     sim_hz: int = 120
-    """simulation rate [Hz]"""
+    """JSBSim steps per simulated second."""
 
     def __post_init__(self) -> None:
         """Range checks, each a one-line ValueError naming the option (sesac.checks)."""

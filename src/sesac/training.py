@@ -35,9 +35,9 @@ from typing import Any
 
 import numpy as np
 
+from sesac import run_folder
 from sesac.agents import make_learner
 from sesac.agents.networks import to_env_action
-from sesac import run_folder
 from sesac.config import TrainConfig
 from sesac.curriculum import Schedule, StepwiseCurriculum
 from sesac.metrics import summarize
