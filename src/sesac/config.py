@@ -171,7 +171,7 @@ class CurriculumConfig:
         schedules and only its own mission's N bounds it.
         """
         if mission not in MISSIONS:
-            raise ValueError(f"unknown mission {mission!r}; choose 'pam' or 'mtcm'")
+            raise ValueError(f"unknown mission {mission!r}; choose one of {', '.join(MISSIONS)}")
         schedule = getattr(self, mission)
         n, w = schedule.n_required, schedule.window
         require(n >= 1, "the curriculum's N", n, "at least 1")

@@ -41,6 +41,7 @@ from sesac.experiments.layout import (
 from sesac.run_folder import is_finished
 from sesac.threads import THREAD_ENV
 
+
 @dataclass(frozen=True)
 class CompareArgs:
     """Run the paper's comparison: every method x every seed on one mission."""
