@@ -10,7 +10,8 @@ import sys
 import time
 from pathlib import Path
 
-from sesac.suites import evaluate_suite, print_suite
+from sesac.evaluation import evaluate_suite
+from sesac.suites import print_suite
 
 
 def main() -> None:

@@ -1,10 +1,9 @@
-"""The stepwise curriculum of SeSAC (Section 3.3, Algorithm 2, Table 4), and the episode hook.
+"""The stepwise curriculum of SeSAC (Section 3.3, Algorithm 2, Table 4).
 
-An :class:`EpisodeHook` is told each finished episode's score (Stable-Baselines3 callback
-style: the public ``on_episode_end`` calls the subclass's ``_on_episode_end``) and returns
-whether it changed something. :class:`StepwiseCurriculum` is one: after ``n_required``
-consecutive episodes with score >= R_s it moves one level toward the final goal and sets the new
-criterion on the environment; a non-success resets the count; at the final goal it stays.
+:class:`StepwiseCurriculum` is an :class:`~sesac.hooks.EpisodeHook`: after ``n_required``
+consecutive episodes with score >= R_s it moves one level toward the final goal; a non-success
+resets the count; at the final goal it stays. Its :attr:`~StepwiseCurriculum.criterion` is the
+criterion in force, which the training loop hands to the environment at every reset.
 
 Two readings of Algorithm 2 are settled here: the count restarts at 0 after a level-up (the
 pseudocode never resets it, so ``N_C = N`` would never hold again), and reaching the final goal
@@ -20,29 +19,11 @@ from collections import deque
 from dataclasses import dataclass
 from typing import Any
 
-from sesac.config import CurriculumConfig
+from sesac.config import SUCCESS_SCORE, CurriculumConfig
 from sesac.envs.criteria import Criterion, MtcmCriterion, PamCriterion
+from sesac.hooks import EpisodeHook
 
 _DECIMALS = 9
-
-
-class EpisodeHook:
-    """Something the training loop tells about every finished episode."""
-
-    def on_episode_end(self, score: float) -> bool:
-        """Report an episode's score; returns True when the hook changed its state's effect."""
-        return self._on_episode_end(float(score))
-
-    def _on_episode_end(self, score: float) -> bool:
-        raise NotImplementedError
-
-    def state_dict(self) -> dict[str, Any]:
-        """Plain values that restore the hook (for checkpoints)."""
-        raise NotImplementedError
-
-    def load_state_dict(self, state: dict[str, Any]) -> None:
-        """Restore from :meth:`state_dict`."""
-        raise NotImplementedError
 
 
 def _n_steps(initial: float, final: float, step: float) -> int:
@@ -54,19 +35,16 @@ def _n_steps(initial: float, final: float, step: float) -> int:
 
 @dataclass(frozen=True)
 class Schedule:
-    """The criteria of all levels of one mission, from the initial (0) to the final goal."""
+    """The criteria of all levels of one mission, from the initial (0) to the final goal.
+
+    Made by :meth:`for_mission` from a checked :class:`~sesac.config.CurriculumConfig`.
+    """
 
     mission: str
     levels: tuple[Criterion, ...]
     n_required: int
     window: int | None = None
     """N successes among the last ``window`` episodes at a level complete it; None: N in a row."""
-
-    def __post_init__(self) -> None:
-        if self.n_required < 1:
-            raise ValueError(f"the curriculum's N must be at least 1, got {self.n_required}")
-        if self.window is not None and self.window < self.n_required:
-            raise ValueError(f"the level-up window ({self.window}) must be at least N ({self.n_required})")
 
     @property
     def episodes_window(self) -> int:
@@ -81,53 +59,51 @@ class Schedule:
     @classmethod
     def for_mission(cls, mission: str, cfg: CurriculumConfig = CurriculumConfig()) -> "Schedule":
         """Table 4's schedule of ``mission`` ("pam" or "mtcm"), from ``cfg``."""
+        c = cfg.for_mission(mission)
         if mission == "pam":
-            n = _n_steps(cfg.pam_initial_radius_km, cfg.pam_final_radius_km, cfg.pam_step_km)
+            n = _n_steps(c.initial_radius_km, c.final_radius_km, c.step_km)
             levels = tuple(
-                PamCriterion(radius_km=round(cfg.pam_initial_radius_km - i * cfg.pam_step_km, _DECIMALS))
-                for i in range(n + 1)
+                PamCriterion(radius_km=round(c.initial_radius_km - i * c.step_km, _DECIMALS)) for i in range(n + 1)
             )
-            return cls("pam", levels, cfg.pam_n_required, cfg.pam_window)
-        if mission == "mtcm":
-            n_d = _n_steps(cfg.mtcm_initial_distance_km, cfg.mtcm_final_distance_km, cfg.mtcm_distance_step_km)
-            n_a = _n_steps(cfg.mtcm_initial_angle_deg, cfg.mtcm_final_angle_deg, cfg.mtcm_angle_step_deg)
+        else:
+            n_d = _n_steps(c.initial_distance_km, c.final_distance_km, c.distance_step_km)
+            n_a = _n_steps(c.initial_angle_deg, c.final_angle_deg, c.angle_step_deg)
             # Both shrink together; if one has fewer steps it waits at its final value.
             levels = tuple(
                 MtcmCriterion(
-                    distance_km=round(cfg.mtcm_initial_distance_km - min(i, n_d) * cfg.mtcm_distance_step_km, _DECIMALS),
-                    angle_deg=round(cfg.mtcm_initial_angle_deg - min(i, n_a) * cfg.mtcm_angle_step_deg, _DECIMALS),
-                    hold_steps=cfg.mtcm_hold_steps,
+                    distance_km=round(c.initial_distance_km - min(i, n_d) * c.distance_step_km, _DECIMALS),
+                    angle_deg=round(c.initial_angle_deg - min(i, n_a) * c.angle_step_deg, _DECIMALS),
+                    hold_steps=c.hold_steps,
                 )
                 for i in range(max(n_d, n_a) + 1)
             )
-            return cls("mtcm", levels, cfg.mtcm_n_required, cfg.mtcm_window)
-        raise ValueError(f"unknown mission {mission!r}; choose 'pam' or 'mtcm'")
+        return cls(mission, levels, c.n_required, c.window)
 
 
 class StepwiseCurriculum(EpisodeHook):
     """Algorithm 2: move one level toward the final goal after N consecutive successes.
 
-    ``enabled=False`` gives the fixed criterion of the non-curriculum methods: the final goal from
-    the start, never changed. ``env`` (optional) gets ``env.unwrapped.set_criterion`` at every
-    change and at construction.
+    The curriculum holds no environment: the training loop reads :attr:`criterion` before each
+    episode and passes it to ``env.reset(options={"criterion": ...})``.
+    :meth:`fixed_goal` is the fixed criterion of the non-curriculum methods.
     """
 
-    def __init__(
-        self,
-        schedule: Schedule,
-        success_score: float = 490.0,
-        *,
-        enabled: bool = True,
-        env=None,
-    ) -> None:
+    def __init__(self, schedule: Schedule, success_score: float = SUCCESS_SCORE) -> None:
         self.schedule = schedule
         self.success_score = float(success_score)
-        self.enabled = bool(enabled)
-        self.level = 0 if enabled else schedule.final_level
+        self.level = 0
         self.n_consecutive = 0
         self.recent: deque[bool] = deque(maxlen=schedule.episodes_window)  # this level's last W episodes
-        self.env = env
-        self.apply()
+
+    @classmethod
+    def fixed_goal(cls, schedule: Schedule, success_score: float = SUCCESS_SCORE) -> "StepwiseCurriculum":
+        """The final goal from the start, never changed (the methods without a curriculum).
+
+        It is a curriculum already at its last level, so it never moves.
+        """
+        curriculum = cls(schedule, success_score)
+        curriculum.level = schedule.final_level
+        return curriculum
 
     @property
     def criterion(self) -> Criterion:
@@ -139,18 +115,8 @@ class StepwiseCurriculum(EpisodeHook):
         """The final goal is in force."""
         return self.level == self.schedule.final_level
 
-    def attach(self, env) -> None:
-        """Drive ``env`` from now on and set the current criterion on it."""
-        self.env = env
-        self.apply()
-
-    def apply(self) -> None:
-        """Set the current criterion on the attached environment."""
-        if self.env is not None:
-            self.env.unwrapped.set_criterion(self.criterion)
-
     def _on_episode_end(self, score: float) -> bool:
-        if not self.enabled or self.is_final:
+        if self.is_final:
             return False
         success = score >= self.success_score
         self.n_consecutive = self.n_consecutive + 1 if success else 0
@@ -160,7 +126,6 @@ class StepwiseCurriculum(EpisodeHook):
             self.level += 1
             self.n_consecutive = 0
             self.recent.clear()
-            self.apply()
             return True
         return False
 
@@ -169,10 +134,9 @@ class StepwiseCurriculum(EpisodeHook):
         return {"level": self.level, "n_consecutive": self.n_consecutive, "recent": [bool(x) for x in self.recent]}
 
     def load_state_dict(self, state: dict[str, Any]) -> None:
-        """Restore the level and the counts, and set the criterion on the environment."""
+        """Restore the level and the counts."""
         self.level = int(state["level"])
         self.n_consecutive = int(state["n_consecutive"])
         # A checkpoint from before the window knew only the run of successes in a row.
         recent = state.get("recent", [True] * self.n_consecutive)
         self.recent = deque((bool(x) for x in recent), maxlen=self.schedule.episodes_window)
-        self.apply()

@@ -1,12 +1,4 @@
-"""Metrics of a run (SPEC section 7, the paper's Tables 5 and 6) and ``sesac evaluate``.
-
-:func:`summarize_episodes` reads ``episodes.csv`` and gives the table figures: minimum, maximum
-and mean score, cumulative successes, the first convergent episode; for a curriculum run also the
-"final goal" part (episodes from the first one with the final goal in force).
-
-First convergent episode (Eq. 7): the paper's inequality ``sum_{i=0}^{50} (R_{t-i} - R_s) <
-R_s / 2`` holds for every failing run, so it is read as the first episode t whose last 51 scores
-satisfy ``sum (R_{t-i} - R_s) > -R_s / 2``: their mean is within R_s / 102 of R_s, or above.
+"""``sesac evaluate``: fly a run's final policy.
 
 :func:`evaluate` flies a run's final policy deterministically (``tanh`` of the mean) under the
 final goal and writes a trajectory plot and a Tacview ACMI file of its first episode.
@@ -14,10 +6,9 @@ final goal and writes a trajectory plot and a Tacview ACMI file of its first epi
 
 from __future__ import annotations
 
-import csv
+import dataclasses
 import json
-import math
-from dataclasses import dataclass, fields
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Annotated, Any, Literal
 
@@ -25,48 +16,8 @@ import numpy as np
 import tyro
 
 from sesac.checks import check_out_dir, require
-from sesac.experiments.metrics import first_convergent_episode
-
-def _stats(scores: np.ndarray, successes: np.ndarray, success_score: float, start: int = 0) -> dict[str, Any]:
-    """Figures of ``scores[start:]``; the convergence window may reach back before ``start``."""
-    part = scores[start:]
-    if len(part) == 0:
-        return {"episodes": 0, "min_score": None, "max_score": None, "mean_score": None, "successes": 0,
-                "first_convergent_episode": None}
-    return {
-        "episodes": int(len(part)),
-        "min_score": float(part.min()),
-        "max_score": float(part.max()),
-        "mean_score": float(part.mean()),
-        "successes": int(successes.sum()),
-        "first_convergent_episode": first_convergent_episode(scores, success_score=success_score, start=start),
-    }
-
-
-def summarize_episodes(path: str | Path, success_score: float = 490.0) -> dict[str, Any]:
-    """Table 5/6 figures of one run's ``episodes.csv`` ("entire" at the top, then ``final_goal``).
-
-    ``successes`` counts mission successes (``is_success``); ``score_successes`` counts
-    score >= R_s (the algorithms' test) and ``success_disagreements`` how often the two differ.
-    """
-    with open(path, newline="") as f:
-        rows = list(csv.DictReader(f))
-    scores = np.array([float(r["score"]) for r in rows])
-    is_success = np.array([int(r["is_success"]) for r in rows], bool)
-    score_success = np.array([int(r["score_success"]) for r in rows], bool)
-    final_goal = np.array([int(r["final_goal"]) for r in rows], bool)
-    out = _stats(scores, is_success, success_score)
-    out["score_successes"] = int(score_success.sum())
-    out["success_disagreements"] = int((is_success != score_success).sum())
-    first_final = int(np.argmax(final_goal)) if final_goal.any() else None
-    out["final_goal_first_episode"] = first_final
-    if first_final is None:
-        out["final_goal"] = _stats(scores[:0], is_success[:0], success_score)
-    else:
-        ok = is_success[first_final:] & final_goal[first_final:]
-        out["final_goal"] = _stats(scores, ok, success_score, start=first_final)
-    return out
-
+from sesac.rollout import episode_seed, make_env, rollout
+from sesac.run_folder import CONFIG_FILE, EVAL_DIR, POLICY_FILE, load_train_config, read_policy
 
 # ---- sesac evaluate -------------------------------------------------------------------------------
 @dataclass(frozen=True)
@@ -84,8 +35,7 @@ class EvaluateArgs:
     force: bool = False
     """Overwrite the evaluation already in the output folder."""
     suite: Literal["nominal", "randomized", "wind"] | None = None
-    """Fly a held-out suite of starts (sesac.suites; --seed plays no part) instead of the nominal
-    start; the files go to RUN/eval/suite-<name> unless --out."""
+    """Fly a held-out suite of starts (sesac.suites; --seed plays no part) instead of the nominal start; the files go to RUN/eval/suite-<name> unless --out."""
 
     def __post_init__(self) -> None:
         """Range checks, each a one-line ValueError naming the option (sesac.checks)."""
@@ -95,9 +45,9 @@ class EvaluateArgs:
     def validate(self) -> None:
         """Checks of the run folder and the output folder; ``sesac evaluate`` runs them first."""
         run = Path(self.run_dir)
-        for name in ("config.yaml", "policy.msgpack"):
+        for name in (CONFIG_FILE, POLICY_FILE):
             if not (run / name).is_file():
-                why = " (is the run finished?)" if name == "policy.msgpack" else ""
+                why = " (is the run finished?)" if name == POLICY_FILE else ""
                 raise ValueError(f"RUN must be a run folder of `sesac train`, got {str(run)!r}: it has no {name}{why}")
         out = eval_dir(run, self.out, self.suite)
         option = "--out" if self.out is not None else f"--out (default {eval_dir(Path('RUN'), None, self.suite)})"
@@ -119,7 +69,7 @@ def eval_dir(run_dir: Path, out: str | Path | None, suite: str | None = None) ->
     ``run_dir/eval/suite-<name>``)."""
     if out is not None:
         return Path(out)
-    return Path(run_dir) / "eval" if suite is None else Path(run_dir) / "eval" / f"suite-{suite}"
+    return Path(run_dir) / EVAL_DIR if suite is None else Path(run_dir) / EVAL_DIR / f"suite-{suite}"
 
 
 def check_no_evaluation(out_dir: Path, option: str = "--out") -> None:
@@ -132,34 +82,31 @@ def check_no_evaluation(out_dir: Path, option: str = "--out") -> None:
         )
 
 
-def load_train_config(run_dir: Path):
-    """The :class:`~sesac.config.TrainConfig` saved in ``run_dir/config.yaml``."""
-    import yaml
-
-    from sesac.config import TrainConfig
-
-    saved = yaml.safe_load((Path(run_dir) / "config.yaml").read_text())
-    names = {f.name for f in fields(TrainConfig)}
-    kwargs = {k: v for k, v in saved.items() if k in names}
-    kwargs["out"] = Path(kwargs["out"])
-    return TrainConfig(**kwargs)
-
-
 def load_policy(run_dir: Path, obs_shape: tuple[int, ...], action_dim: int):
     """(actor module, parameters) of ``run_dir/policy.msgpack``."""
-    import flax.serialization
     import jax
     import jax.numpy as jnp
 
-    from sesac.agents.networks import Actor
+    from sesac.agents.networks import make_actor
 
     agent = load_train_config(run_dir).agent
-    net = agent.network
-    actor = Actor(action_dim, tuple(net.hidden_sizes), net.encoder_channels, net.log_std_min, net.log_std_max,
-                  state_dependent_std=agent.algorithm == "sac")
+    actor = make_actor(agent.network, action_dim, state_dependent_std=agent.algorithm == "sac")
     template = actor.init(jax.random.PRNGKey(0), jnp.zeros((1, *obs_shape), jnp.float32))
-    params = flax.serialization.from_bytes(template, (Path(run_dir) / "policy.msgpack").read_bytes())
-    return actor, params
+    return actor, read_policy(run_dir, template)
+
+
+def policy_pilot(run_dir: Path, env):
+    """``(act, to_env)`` of a run's final policy for :func:`sesac.rollout.rollout`: the action is
+    ``tanh`` of the actor's mean (deterministic), mapped onto the env's action box."""
+    import jax
+    import jax.numpy as jnp
+
+    from sesac.agents.networks import to_env_action
+
+    actor, params = load_policy(run_dir, env.observation_space.shape, int(np.prod(env.action_space.shape)))
+    policy = jax.jit(lambda p, o: jnp.tanh(actor.apply(p, o[None])[0][0]))
+    low, high = env.action_space.low, env.action_space.high
+    return (lambda obs, info: np.asarray(policy(params, jnp.asarray(obs)))), (lambda a: to_env_action(a, low, high))
 
 
 def evaluate(
@@ -170,12 +117,7 @@ def evaluate(
     The files go to ``out`` (default ``run_dir/eval``); one that already holds an evaluation is
     an :class:`EvaluationExistsError` unless ``force``, so an earlier result is never lost.
     """
-    import jax
-    import jax.numpy as jnp
-
-    from sesac.agents.networks import to_env_action
     from sesac.curriculum import Schedule
-    from sesac.training import _sample, episode_seed, make_env, trajectory_from_samples
     from sesac.viz.trajectory import plot_trajectory
 
     run_dir = Path(run_dir)
@@ -185,38 +127,20 @@ def evaluate(
     cfg = load_train_config(run_dir)
     if env is None:
         env = make_env(cfg)
-    schedule = Schedule.for_mission(cfg.mission, cfg.agent.curriculum)
-    final = schedule.levels[-1]
-    env.unwrapped.set_criterion(final)
-    actor, params = load_policy(run_dir, env.observation_space.shape, int(np.prod(env.action_space.shape)))
-    policy = jax.jit(lambda p, o: jnp.tanh(actor.apply(p, o[None])[0][0]))
+    final = Schedule.for_mission(cfg.mission, cfg.agent.curriculum).levels[-1]
+    act, to_env = policy_pilot(run_dir, env)
     out_dir.mkdir(parents=True, exist_ok=True)
 
     scores, successes, first = [], [], None
     for i in range(episodes):
-        obs, info = env.reset(seed=episode_seed(seed + 1_000_003, i))  # away from training seeds
-        path = [_sample(info, 0.0)]
-        score = 0.0
-        while True:
-            a = np.asarray(policy(params, jnp.asarray(obs)))
-            obs, r, terminated, truncated, info = env.step(to_env_action(a, env.action_space.low, env.action_space.high))
-            score += float(r)
-            path.append(_sample(info, float(len(path))))
-            if terminated or truncated:
-                break
-        scores.append(score)
-        successes.append(bool(info.get("is_success", False)))
-        if first is None and path[0][1] is not None:
-            first = trajectory_from_samples(
-                cfg.mission,
-                path,
-                episode=i,
-                score=score,
-                is_success=successes[-1],
-                crit_radius_km=getattr(final, "radius_km", math.nan),
-                crit_distance_km=getattr(final, "distance_km", math.nan),
-                crit_angle_deg=getattr(final, "angle_deg", math.nan),
-            )
+        flown = rollout(
+            env, act, seed=episode_seed(seed + 1_000_003, i),  # away from training seeds
+            options={"criterion": final}, to_env=to_env, record=first is None,
+        )
+        scores.append(flown.score)
+        successes.append(flown.is_success)
+        if first is None:
+            first = flown.trajectory(cfg.mission, episode=i, criterion=final)
     scores_a = np.array(scores)
     result = {
         "run_dir": str(run_dir),
@@ -247,12 +171,33 @@ def evaluate(
     return result
 
 
+def evaluate_suite(run_dir: str | Path, suite: str, episodes: int, out: str | Path | None = None) -> dict[str, Any]:
+    """Fly a run's final policy through a held-out suite (:mod:`sesac.suites`) under the final
+    goal; write ``results.json``, ``suite.csv`` and ``suite_map.png`` to ``out`` (default
+    ``run_dir/eval/suite-<name>``) and return the results."""
+    from sesac.curriculum import Schedule
+    from sesac.suites import fly_suite, suite_episodes, summarize_suite, write_suite
+
+    run_dir = Path(run_dir)
+    cfg = load_train_config(run_dir)
+    # The suite gives every episode its start and weather; the run's own distribution plays no part.
+    env = make_env(dataclasses.replace(cfg, starts="nominal", wind="none"))
+    final = Schedule.for_mission(cfg.mission, cfg.agent.curriculum).levels[-1]
+    act, to_env = policy_pilot(run_dir, env)
+    outcomes = fly_suite(env, act, suite_episodes(cfg.mission, suite, episodes), final, to_env=to_env)
+    summary = {"run_dir": str(run_dir), "mission": cfg.mission, "method": cfg.method, "seed": cfg.seed,
+               "trained_on": {"starts": cfg.starts, "wind": cfg.wind}, "suite": suite} | summarize_suite(outcomes)
+    out_dir = eval_dir(run_dir, out, suite)
+    summary["files"] = write_suite(outcomes, summary, out_dir, f"{cfg.mission} {cfg.method} seed {cfg.seed}, {suite} suite")
+    return summary
+
+
 def evaluate_cli(args: EvaluateArgs) -> int:
     """``sesac evaluate``: print success rate and score statistics; the exit code."""
     if args.suite is not None:
-        from sesac.suites import evaluate_suite, print_suite
+        from sesac.suites import print_suite
 
-        r = evaluate_suite(args.run_dir, args.suite, args.episodes, out=eval_dir(args.run_dir, args.out, args.suite))
+        r = evaluate_suite(args.run_dir, args.suite, args.episodes, out=args.out)
         print_suite(r, f"{r['mission']} {r['method']} seed {r['seed']}")
         return 0
     r = evaluate(args.run_dir, args.episodes, args.seed, out=args.out, force=args.force)

@@ -8,7 +8,8 @@ back on every call and every policy, learned or scripted, meets the same ones.
 - ``randomized``: :func:`sesac.envs.start_ranges` ``(mission, "randomized")`` in calm air;
 - ``wind``: the randomized starts in ``moderate`` wind and turbulence.
 
-:func:`fly_suite` flies one, :func:`summarize_suite` gives the success rate with its 95 % Wilson
+:func:`fly_suite` flies one (``sesac evaluate --suite`` a policy through it, ``sesac fly --suite``
+the scripted pilot), :func:`summarize_suite` gives the success rate with its 95 % Wilson
 interval, the failure breakdown and the mean time to success, and :func:`plot_suite_map` draws
 the outcome over heading offset and distance.
 """
@@ -25,6 +26,8 @@ from pathlib import Path
 from typing import Any, Callable
 
 import numpy as np
+
+from sesac.rollout import Act, rollout
 
 SUITES = ("nominal", "randomized", "wind")
 """Names of the evaluation suites."""
@@ -73,28 +76,21 @@ class SuiteOutcome:
     time_s: float
 
 
-Act = Callable[[np.ndarray, dict], np.ndarray]
-
-
 def fly_suite(env, act: Act, episodes: list[SuiteEpisode], criterion, *,
+              to_env: Callable[[np.ndarray], np.ndarray] | None = None,
               on_reset: Callable[[], None] | None = None) -> list[SuiteOutcome]:
     """Fly ``act(obs, info) -> action`` through the suite's starts under ``criterion``.
 
+    ``to_env`` maps the action onto the env's box (see :func:`sesac.rollout.rollout`);
     ``on_reset`` runs before each episode (a pilot that keeps state forgets it there).
     """
     outcomes = []
     for ep in episodes:
         if on_reset is not None:
             on_reset()
-        obs, info = env.reset(seed=ep.seed, options={"start": ep.start, "criterion": criterion})
-        score, steps = 0.0, 0
-        while True:
-            obs, reward, terminated, truncated, info = env.step(act(obs, info))
-            score += float(reward)
-            steps += 1
-            if terminated or truncated:
-                break
-        outcomes.append(SuiteOutcome(ep, bool(info["is_success"]), info["failure"], score, steps, info["sim_time_s"]))
+        flown = rollout(env, act, seed=ep.seed, options={"start": ep.start, "criterion": criterion}, to_env=to_env)
+        outcomes.append(SuiteOutcome(ep, flown.is_success, flown.failure, flown.score, flown.steps,
+                                     float(flown.info["sim_time_s"])))
     return outcomes
 
 
@@ -182,36 +178,6 @@ def plot_suite_map(outcomes: list[SuiteOutcome], path: Path, title: str) -> Path
 def suite_dir(base: Path, suite: str) -> Path:
     """Where a suite's files go under an evaluation folder: ``base/suite-<name>``."""
     return Path(base) / f"suite-{suite}"
-
-
-def evaluate_suite(run_dir: str | Path, suite: str, episodes: int, out: str | Path | None = None) -> dict[str, Any]:
-    """Fly a run's final policy (deterministic) through a suite under the final goal; write and return the results."""
-    import jax
-    import jax.numpy as jnp
-
-    from sesac.agents.networks import to_env_action
-    from sesac.curriculum import Schedule
-    from sesac.evaluation import load_policy, load_train_config
-    from sesac.training import make_env
-
-    run_dir = Path(run_dir)
-    cfg = load_train_config(run_dir)
-    # The suite gives every episode its start and weather; the run's own distribution plays no part.
-    env = make_env(dataclasses.replace(cfg, starts="nominal", wind="none"))
-    final = Schedule.for_mission(cfg.mission, cfg.agent.curriculum).levels[-1]
-    actor, params = load_policy(run_dir, env.observation_space.shape, int(np.prod(env.action_space.shape)))
-    policy = jax.jit(lambda p, o: jnp.tanh(actor.apply(p, o[None])[0][0]))
-    low, high = env.action_space.low, env.action_space.high
-
-    def act(obs, info):
-        return to_env_action(np.asarray(policy(params, jnp.asarray(obs))), low, high)
-
-    outcomes = fly_suite(env, act, suite_episodes(cfg.mission, suite, episodes), final)
-    summary = {"run_dir": str(run_dir), "mission": cfg.mission, "method": cfg.method, "seed": cfg.seed,
-               "trained_on": {"starts": cfg.starts, "wind": cfg.wind}, "suite": suite} | summarize_suite(outcomes)
-    out_dir = Path(out) if out is not None else suite_dir(run_dir / "eval", suite)
-    summary["files"] = write_suite(outcomes, summary, out_dir, f"{cfg.mission} {cfg.method} seed {cfg.seed}, {suite} suite")
-    return summary
 
 
 def print_suite(summary: dict[str, Any], label: str) -> None:

@@ -175,3 +175,12 @@ def test_render_returns_an_rgb_frame_and_settings_pass_through_gym_make():
         sesac.envs.TargetChaseEnv(render_mode="ansi")
     with pytest.raises(ValueError, match="not both"):
         sesac.envs.PrecisionApproachEnv(sesac.envs.PamConfig(), altitude_ft=20_000.0)
+
+
+def test_a_start_jsbsim_cannot_trim_is_trimmed_at_the_nearest_airspeed_it_can():
+    # Found by training on the randomized starts: JSBSim's trim fails here and 0.1 kt faster.
+    hard = {"altitude_ft": 23890.67844900602, "true_airspeed_kts": 320.28661578733534, "heading_offset_deg": -17.522208208162834}
+    env = sesac.envs.make("pam")
+    obs, info = env.reset(seed=0, options=hard)
+    assert env.unwrapped.start.true_airspeed_kts == pytest.approx(hard["true_airspeed_kts"] + 0.1)
+    assert np.isfinite(obs).all()

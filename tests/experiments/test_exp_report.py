@@ -11,7 +11,8 @@ import yaml
 
 from sesac.experiments.grid import CompareArgs, parse_grid, run_grid
 from sesac.experiments.layout import run_dir
-from sesac.experiments.metrics import SPLIT_FINAL, load_episodes, split_metrics
+from sesac.metrics import SPLIT_FINAL, split_metrics
+from sesac.run_folder import read_episodes
 from sesac.experiments.report import ReportArgs, collect_runs, identical_runs, report_cli
 from tests.experiments.exp_fakes import fake_run
 
@@ -62,14 +63,14 @@ def test_report_writes_tables_and_figures(full_report):
 def test_table_rows_match_the_metrics_of_each_run(full_report):
     table = pd.read_csv(full_report / "report" / "table5_pam.csv")
     for seed in (0, 1):
-        df = load_episodes(run_dir(full_report, "pam", "sesac", seed) / "episodes.csv")
+        df = read_episodes(run_dir(full_report, "pam", "sesac", seed) / "episodes.csv")
         m = split_metrics(df, SPLIT_FINAL)
         row = table[
             (table.method == "sesac") & (table.split == "final goal") & (table.source == "seed") & (table.seed == seed)
         ]
         assert len(row) == 1
         row = row.iloc[0]
-        assert row.score_mean == pytest.approx(m.score_mean) and row.successes == m.successes
+        assert row.score_mean == pytest.approx(m.mean_score) and row.successes == m.successes
         assert row.final_goal_episode == m.first_episode + 1 == EPISODES // 2 + 1  # 1-based
     mean = table[(table.method == "sac") & (table.source == "mean")].iloc[0]
     seeds = table[(table.method == "sac") & (table.source == "seed")]

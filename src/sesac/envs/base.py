@@ -157,7 +157,11 @@ class FlightEnv(gym.Env):
             self.sim.reset(ic, seed=sim_seed)
         else:
             # A varied start trims a freshly loaded model, so it depends on nothing before it.
-            self.sim.reset(ic, seed=sim_seed, weather=start.weather, fresh=True)
+            trimmed = self.sim.reset(ic, seed=sim_seed, weather=start.weather, fresh=True)
+            if trimmed is not None and trimmed.true_airspeed_kts != start.true_airspeed_kts:
+                # JSBSim trimmed a fraction of a knot away (TRIM_NUDGES_KTS): say so.
+                start = dataclasses.replace(start, true_airspeed_kts=trimmed.true_airspeed_kts)
+                self._start = start
         self.target = self._make_target(start)
         self._steps = 0
         self._time_s = 0.0

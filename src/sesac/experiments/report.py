@@ -30,34 +30,12 @@ import pandas as pd
 import tyro
 
 from sesac.checks import check_out_dir, require
+from sesac.config import METHODS, MISSIONS, SUCCESS_SCORE
 from sesac.experiments import figures
-from sesac.experiments.layout import (
-    EPISODES_FILE,
-    METHODS,
-    MISSIONS,
-    SCRIPTED_DIR,
-    SUMMARY_FILE,
-    GridError,
-    check_run_identity,
-    config_value,
-    discover_runs,
-    is_finished,
-    read_grid_file,
-    read_run_config,
-    run_dir,
-)
-from sesac.experiments.metrics import (
-    DEFAULT_RESAMPLES,
-    SPLIT_ENTIRE,
-    SPLIT_FINAL,
-    SUCCESS_SCORE,
-    Interval,
-    SplitMetrics,
-    bootstrap_ci,
-    load_episodes,
-    split_metrics,
-)
+from sesac.experiments.layout import SCRIPTED_DIR, GridError, check_run_identity, discover_runs, read_grid_file, run_dir
 from sesac.experiments.paper import PAPER_EPISODES, TABLE_NUMBER, paper_row
+from sesac.metrics import DEFAULT_RESAMPLES, SPLIT_ENTIRE, SPLIT_FINAL, Interval, SplitMetrics, bootstrap_ci, split_metrics
+from sesac.run_folder import CONFIG_FILE, EPISODES_FILE, SUMMARY_FILE, config_value, is_finished, read_config, read_episodes
 
 MISSION_TITLES = {"pam": "PAM (precision approach)", "mtcm": "MTCM (moving-target chase)"}
 METHOD_LABELS = {"ppo": "PPO", "sac": "SAC", "sac-p": "SAC-P", "sac-pc": "SAC-PC", "sesac": "SeSAC", "sesac-plus": "SeSAC+"}
@@ -194,11 +172,10 @@ def _read_run(grid_dir: Path, mission: str, method: str, seed: int, n_expected: 
     if not (path / EPISODES_FILE).is_file():
         return RunRecord(mission, method, seed, path, "missing")
     check_run_identity(path, mission, method, seed, n_expected)
-    cfg = read_run_config(path)
-    r_s = config_value(cfg, "success_score") if cfg else None
+    r_s = config_value(read_config(path), "success_score") if (path / CONFIG_FILE).is_file() else None
     success_score = float(r_s) if r_s is not None else SUCCESS_SCORE
     try:
-        df = load_episodes(path / EPISODES_FILE)
+        df = read_episodes(path)
     except ValueError as err:
         raise GridError(str(err)) from err
     finished = is_finished(path)
@@ -213,7 +190,8 @@ def _read_run(grid_dir: Path, mission: str, method: str, seed: int, n_expected: 
 
 # --- tables ---------------------------------------------------------------------------------------
 
-# Metrics aggregated over seeds, in table order: (key, header).
+# The columns of the tables' CSV files, a published format (results/*/report/): _seed_values maps
+# the metrics' names onto them.
 METRICS = (
     ("score_min", "min score"),
     ("score_max", "max score"),
@@ -250,13 +228,14 @@ def _one_based(episode: int | None) -> float:
 
 
 def _seed_values(m: SplitMetrics) -> dict[str, float]:
-    """A run's metrics as table numbers; episode numbers 1-based, NaN where there is none."""
+    """A run's metrics as table numbers (the columns of METRICS); episode numbers 1-based, NaN
+    where there is none."""
     return {
-        "score_min": m.score_min,
-        "score_max": m.score_max,
-        "score_mean": m.score_mean,
+        "score_min": m.min_score,
+        "score_max": m.max_score,
+        "score_mean": m.mean_score,
         "successes": float(m.successes),
-        "first_convergent": _one_based(m.first_convergent),
+        "first_convergent": _one_based(m.first_convergent_episode),
         "final_goal_episode": _one_based(m.first_episode) if m.split == SPLIT_FINAL else math.nan,
     }
 
@@ -299,10 +278,10 @@ def build_rows(mr: MissionRuns, args: ReportArgs) -> list[dict]:
                         "runs": 1,
                         "episodes": m.episodes,
                         **_seed_values(m),
-                        "converged_runs": int(m.first_convergent is not None),
+                        "converged_runs": int(m.first_convergent_episode is not None),
                         "success_rate": m.success_rate,
                         "score_successes": m.score_successes,
-                        "success_mismatches": m.mismatches,
+                        "success_mismatches": m.success_disagreements,
                     }
                 )
             rows.append({**base, **_mean_row(method, split, per_seed, args, mr.mission)})
@@ -316,16 +295,16 @@ def build_rows(mr: MissionRuns, args: ReportArgs) -> list[dict]:
                         "source": "paper",
                         "runs": 1,
                         "episodes": PAPER_EPISODES,
-                        "score_min": p.score_min,
-                        "score_max": p.score_max,
-                        "score_mean": p.score_mean,
+                        "score_min": p.min_score,
+                        "score_max": p.max_score,
+                        "score_mean": p.mean_score,
                         "successes": float(p.successes),
-                        "first_convergent": float(p.first_convergent) if p.first_convergent else math.nan,
+                        "first_convergent": float(p.first_convergent_episode) if p.first_convergent_episode else math.nan,
                         "final_goal_episode": float(p.final_goal_episode)
                         if (p.final_goal_episode and split == SPLIT_FINAL)
                         else math.nan,
                         "converged_runs": (
-                            int(p.first_convergent is not None) if p.first_convergent_reported else None
+                            int(p.first_convergent_episode is not None) if p.first_convergent_reported else None
                         ),
                         "success_rate": p.successes / PAPER_EPISODES,
                     }
@@ -356,8 +335,8 @@ def _mean_row(method: str, split: str, per_seed: list[SplitMetrics], args: Repor
         row["episodes"] = int(np.mean([m.episodes for m in per_seed]))
         row["success_rate"] = float(np.mean([m.success_rate for m in per_seed if m.episodes] or [math.nan]))
         row["score_successes"] = float(np.mean([m.score_successes for m in per_seed]))
-        row["success_mismatches"] = int(sum(m.mismatches for m in per_seed))
-        row["converged_runs"] = sum(m.first_convergent is not None for m in per_seed)
+        row["success_mismatches"] = int(sum(m.success_disagreements for m in per_seed))
+        row["converged_runs"] = sum(m.first_convergent_episode is not None for m in per_seed)
         if split == SPLIT_FINAL:
             row["reached_runs"] = sum(m.first_episode is not None for m in per_seed)
     for key, _ in METRICS:

@@ -8,6 +8,7 @@ tens of milliseconds; a reset and trim a few).
 from __future__ import annotations
 
 import contextlib
+import dataclasses
 import math
 import os
 import sys
@@ -111,6 +112,9 @@ class Weather:
         return (speed * math.sin(toward), speed * math.cos(toward), 0.0)
 
 
+TRIM_NUDGES_KTS = (0.0, 0.1, -0.1, 0.3, -0.3, 1.0, -1.0)
+"""Airspeed offsets [kt] a fresh trim tries, in turn, where JSBSim's trim fails at the start's own."""
+
 WIND_RAMP_S = 3.0
 """A steady wind rises from calm to its speed over this many seconds after the start."""
 
@@ -179,7 +183,7 @@ class Simulation:
     def __setitem__(self, name: str, value: float) -> None:
         self._fdm[name] = value
 
-    def reset(self, ic: InitialCondition, seed: int = 0, weather: Weather = CALM, *, fresh: bool = False) -> None:
+    def reset(self, ic: InitialCondition, seed: int = 0, weather: Weather = CALM, *, fresh: bool = False) -> InitialCondition:
         """Put the aircraft at ``ic``, engine running, gear up, in ``weather``, and trim it.
 
         A trim starts from the state the previous one left, so its result differs in the last
@@ -188,19 +192,31 @@ class Simulation:
         result depends on ``ic`` and ``weather`` alone: varied starts need that to be
         reproducible (it costs about 30 ms more). Wind or turbulence needs ``fresh=True``.
 
-        Raises ``RuntimeError`` if JSBSim cannot trim the aircraft there.
+        Returns the initial condition trimmed: ``ic``, or with fresh=True where JSBSim cannot trim
+        at ``ic`` the nearest airspeed that it can (``TRIM_NUDGES_KTS``). Raises ``RuntimeError``
+        if JSBSim cannot trim the aircraft there.
         """
         if fresh:
-            self._load()
-            self._apply_ic(ic, seed)
-            if not self._fdm.run_ic():
-                raise RuntimeError("JSBSim failed to apply the initial condition")
-            self._start_and_trim(ic)
+            # JSBSim's trim fails at a few points (about 1 randomized start in 200), and succeeds
+            # a fraction of a knot away: try the nearest airspeeds before giving up.
+            for nudge_kts in TRIM_NUDGES_KTS:
+                tried = dataclasses.replace(ic, true_airspeed_kts=ic.true_airspeed_kts + nudge_kts)
+                self._load()
+                self._apply_ic(tried, seed)
+                if not self._fdm.run_ic():
+                    raise RuntimeError("JSBSim failed to apply the initial condition")
+                try:
+                    self._start_and_trim(tried)
+                except RuntimeError:
+                    if nudge_kts == TRIM_NUDGES_KTS[-1]:
+                        raise
+                    continue
+                break
             self._apply_weather(weather)
             self._set_origin()
             # The next plain reset starts from a new model, like a new environment's first one.
             self._stale = True
-            return
+            return tried
         if not weather.calm:
             raise ValueError("a start in wind or turbulence needs fresh=True (its trim must not depend on history)")
         if self._stale:
@@ -220,6 +236,7 @@ class Simulation:
             self._initialized = True
         self._reset_and_trim(ic, seed)
         self._set_origin()
+        return ic
 
     def _set_origin(self) -> None:
         fdm = self._fdm
