@@ -19,7 +19,7 @@ def main() -> None:
         variant = "sesac-plus (τ 5e-3 + relabeling)" if "relabel" in run.name else "SeSAC τ 5e-3"
         rows = list(csv.DictReader(open(run / "episodes.csv")))
         if not (run / "summary.json").exists() or json.loads((run / "summary.json").read_text())["episodes"] < 3000:
-            print(f"| {variant} | {run.name[-1]} | (running: {len(rows)} episodes) | | | | | | | | |")
+            print(f"| {variant} | {run.name[-1]} | (unfinished: {len(rows)} episodes) | | | | | | | | |")
             continue
         s = json.loads((run / "summary.json").read_text())
         final = sum(int(r["is_success"]) for r in rows if r["final_goal"] == "1")

@@ -6,6 +6,7 @@ Subcommands are imported only when used, so ``sesac fly`` does not pay for impor
 from __future__ import annotations
 
 import importlib
+import os
 import sys
 
 # name -> (module, dataclass of arguments, function taking that dataclass, one-line help)
@@ -113,7 +114,13 @@ def main(argv: list[str] | None = None) -> int:
     except (UsageError, ValueError) as e:
         print(f"sesac {name}: error: {' '.join(str(e).split())}", file=sys.stderr)
         return 2
-    result = getattr(module, func_name)(args)
+    try:
+        result = getattr(module, func_name)(args)
+    except BrokenPipeError:
+        # The reader went away (``sesac fly ... | head``): stop quietly, as Unix tools do.
+        devnull = os.open(os.devnull, os.O_WRONLY)
+        os.dup2(devnull, sys.stdout.fileno())
+        return 141
     return int(result or 0)
 
 
