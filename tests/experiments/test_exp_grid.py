@@ -62,6 +62,20 @@ def test_parse_grid_normalises_and_orders(tmp_path):
     assert grid.runs[0].run_dir == tmp_path / "grid" / "pam" / "sesac" / "seed2"
 
 
+def test_every_run_of_a_grid_trains_on_its_start_distribution(tmp_path, monkeypatch):
+    import sesac.training
+    from sesac.experiments.grid import train_run
+
+    args = tyro.cli(CompareArgs, args=["--methods", "ppo,sesac", "--seeds", "0", "--episodes", "4", "--out",
+                                       str(tmp_path), "--starts", "randomized", "--wind", "light", "--tau", "5e-3"])
+    seen = []
+    monkeypatch.setattr(sesac.training, "train", seen.append)
+    for spec in parse_grid(args).runs:
+        train_run(spec)
+    assert [(c.method, c.starts, c.wind, c.tau) for c in seen] == [
+        ("ppo", "randomized", "light", None), ("sesac", "randomized", "light", 5e-3)]
+
+
 def test_compare_args_parse_with_tyro(tmp_path):
     args = tyro.cli(
         CompareArgs,
