@@ -24,6 +24,8 @@ def main() -> None:
         trained = r["trained_on"]["starts"] + ("" if r["trained_on"]["wind"] == "none" else f" + {r['trained_on']['wind']} wind")
         where = "grid (paper settings)" if run.parts[0] == "grid" else str(run.parent)
         method = "sesac-plus settings" if "relabel" in run.name else r["method"]
+        if "window20" in run.name:
+            method += ", level-up 10 of 20"
         rows.append((r["mission"], method, where, trained, r["seed"], r))
     for mission in ("pam", "mtcm"):
         scripted = HERE / f"scripted-{mission}-{suite}" / "results.json"
