@@ -1,8 +1,10 @@
+starts: nominal
+wind: none
 mission: mtcm
 method: sesac
-episodes: 1000
+episodes: 3000
 seed: 1
-updates: episode
+update_schedule: episode
 learning_starts: 1000
 checkpoint_every: 50
 trajectory_every: 100
@@ -69,17 +71,19 @@ agent:
     max_grad_norm: 0.5
     normalize_advantages: true
   curriculum:
-    pam_initial_radius_km: 2.0
-    pam_final_radius_km: 0.1
-    pam_step_km: 0.1
-    pam_n_required: 5
-    pam_window: null
-    mtcm_initial_distance_km: 3.5
-    mtcm_final_distance_km: 2.4
-    mtcm_distance_step_km: 0.1
-    mtcm_initial_angle_deg: 45.0
-    mtcm_final_angle_deg: 12.0
-    mtcm_angle_step_deg: 3.0
-    mtcm_n_required: 10
-    mtcm_window: null
-    mtcm_hold_steps: 5
+    pam:
+      initial_radius_km: 2.0
+      final_radius_km: 0.1
+      step_km: 0.1
+      n_required: 5
+      window: null
+    mtcm:
+      initial_distance_km: 3.5
+      final_distance_km: 2.4
+      distance_step_km: 0.1
+      initial_angle_deg: 45.0
+      final_angle_deg: 12.0
+      angle_step_deg: 3.0
+      n_required: 10
+      window: null
+      hold_steps: 5
