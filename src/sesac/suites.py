@@ -134,13 +134,13 @@ def write_suite(outcomes: list[SuiteOutcome], summary: dict[str, Any], out_dir: 
         for o in outcomes:
             start = [getattr(o.episode.start, name) for name in start_names]
             w.writerow([o.episode.index, o.episode.seed, *start, int(o.is_success), o.failure, o.score, o.steps, o.time_s])
-    files = {"csv": str(out_dir / "suite.csv"), "map": str(plot_suite_map(outcomes, out_dir / "suite_map.png", title)),
+    files = {"csv": str(out_dir / "suite.csv"), "map": str(plot_suite_map(outcomes, summary, out_dir / "suite_map.png", title)),
              "results": str(out_dir / "results.json")}
     (out_dir / "results.json").write_text(json.dumps(summary | {"files": files}, indent=2) + "\n")
     return files
 
 
-def plot_suite_map(outcomes: list[SuiteOutcome], path: Path, title: str) -> Path:
+def plot_suite_map(outcomes: list[SuiteOutcome], summary: dict[str, Any], path: Path, title: str) -> Path:
     """Outcome against heading offset × target distance (left) and altitude × airspeed (right)."""
     from matplotlib.backends.backend_agg import FigureCanvasAgg
     from matplotlib.figure import Figure
@@ -166,7 +166,6 @@ def plot_suite_map(outcomes: list[SuiteOutcome], path: Path, title: str) -> Path
         ax.set_ylabel(ylabel)
         ax.grid(alpha=0.3)
     fig.axes[0].legend(fontsize=8)
-    summary = summarize_suite(outcomes)
     low, high = summary["success_rate_ci95"]
     fig.suptitle(f"{title}: {summary['successes']}/{summary['episodes']} successes "
                  f"({summary['success_rate']:.0%}, 95 % CI {low:.0%}–{high:.0%})", fontsize=11)

@@ -307,9 +307,12 @@ class Simulation:
         """Run ``sim_steps`` steps; False if JSBSim stopped or raised (a diverged simulation)."""
         run = self._fdm.run
         try:
+            # Only the first seconds of a windy episode ramp the wind: the plain loop stays plain.
+            ramping = self._wind_step < self._wind_ramp_steps
             for _ in range(sim_steps):
-                if self._wind_step < self._wind_ramp_steps:
+                if ramping:
                     self._ramp_wind()
+                    ramping = self._wind_step < self._wind_ramp_steps
                 if not run():
                     return False
         except Exception:  # a diverged model can make JSBSim throw; the env reports it as a failure
