@@ -52,3 +52,17 @@ def test_a_config_yaml_of_the_earlier_layout_still_resumes(tmp_path):
     (cfg.out / "config.yaml").write_text(yaml.safe_dump(old, sort_keys=False))
     assert read_config(cfg.out) == saved
     assert check_config(cfg.out, cfg) == saved and load_train_config(cfg.out) == cfg
+
+
+def test_a_config_yaml_without_the_critic_layer_norm_reads_as_made_without_it(tmp_path):
+    cfg = TrainConfig(method="sesac-plus", episodes=3, out=tmp_path / "run")
+    cfg.out.mkdir()
+    write_config(cfg.out, cfg)
+    saved = yaml.safe_load((cfg.out / "config.yaml").read_text())
+    assert saved["critic_layer_norm"] is None and saved["agent"]["network"]["critic_layer_norm"] is False
+    old = {k: v for k, v in saved.items() if k != "critic_layer_norm"}
+    old["agent"] = {**saved["agent"], "network": {k: v for k, v in saved["agent"]["network"].items() if k != "critic_layer_norm"}}
+    (cfg.out / "config.yaml").write_text(yaml.safe_dump(old, sort_keys=False))
+    assert check_config(cfg.out, cfg) == saved
+    with pytest.raises(ConfigMismatchError, match="critic_layer_norm"):
+        check_config(cfg.out, TrainConfig(method="sesac-plus", episodes=3, critic_layer_norm=True, out=cfg.out))

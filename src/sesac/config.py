@@ -42,6 +42,8 @@ class NetworkConfig:
     """Hidden layer widths of every network, SELU between them."""
     encoder_channels: int = 1
     """Eq. (4) kernels over the 15 frames; each gives 18 features (the paper: one; 0: flat window)."""
+    critic_layer_norm: bool = False
+    """LayerNorm before each hidden SELU of the critics (not the paper: against late divergence)."""
     log_std_min: float = -20.0
     """Lower clip of the SAC actor's log standard deviation."""
     log_std_max: float = 2.0
@@ -322,6 +324,8 @@ class TrainConfig:
     (at least N; a variant, not the paper: the default is Algorithm 2's N in a row)."""
     encoder_channels: int | None = None
     """Override: Eq. (4) kernels."""
+    critic_layer_norm: bool | None = None
+    """Override: LayerNorm before each hidden SELU of the critics (a variant, not the paper; SAC family)."""
     ppo_n_steps: int | None = None
     """Override: PPO rollout length (whole episodes until at least this many steps)."""
 
@@ -349,6 +353,8 @@ class TrainConfig:
         net = {}
         if self.encoder_channels is not None:
             net["encoder_channels"] = self.encoder_channels
+        if self.critic_layer_norm is not None:
+            net["critic_layer_norm"] = self.critic_layer_norm
         ppo = {"n_steps": self.ppo_n_steps} if self.ppo_n_steps is not None else {}
         curriculum = base.curriculum
         if self.curriculum_window is not None:
@@ -392,6 +398,8 @@ class TrainConfig:
                 require(ok(value), option, value, allowed)
         if self.relabel:
             require(self.method != "ppo", "--relabel", self.method, "used with a SAC-family method (PPO keeps no buffer)")
+        if self.critic_layer_norm:
+            require(self.method != "ppo", "--critic-layer-norm", self.method, "used with a SAC-family method (PPO has no Q critic)")
         self.agent.curriculum.for_mission(self.mission)
 
     def validate(self) -> None:

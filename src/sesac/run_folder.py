@@ -115,8 +115,11 @@ def write_config(run_dir: Path, cfg: TrainConfig) -> None:
     _write_yaml(Path(run_dir) / CONFIG_FILE, config_dict(cfg))
 
 
-ADDED_SETTINGS = {"starts": "nominal", "wind": "none"}
+ADDED_SETTINGS = {"starts": "nominal", "wind": "none", "critic_layer_norm": None}
 """Settings newer than some run folders, with the value a folder without them was made with."""
+
+ADDED_NETWORK_SETTINGS = {"critic_layer_norm": False}
+"""The same for the ``agent.network`` section."""
 
 
 def upgrade_config(saved: dict[str, Any]) -> dict[str, Any]:
@@ -126,7 +129,8 @@ def upgrade_config(saved: dict[str, Any]) -> dict[str, Any]:
     lies), named the update schedule ``updates`` (now ``update_schedule``: ``updates`` is the
     count of gradient steps in episodes.csv), kept the curriculum as one flat section of
     ``pam_*`` and ``mtcm_*`` fields (now a ``pam`` and an ``mtcm`` section), and had no ``starts``
-    and ``wind`` (those runs started at the paper's start in calm air: ``ADDED_SETTINGS``).
+    and ``wind`` (those runs started at the paper's start in calm air: ``ADDED_SETTINGS``) nor a
+    critic LayerNorm (``ADDED_NETWORK_SETTINGS``).
     """
     renamed = {"updates": "update_schedule"}
     upgraded = ADDED_SETTINGS | {renamed.get(k, k): v for k, v in saved.items() if k != "out"}
@@ -137,7 +141,10 @@ def upgrade_config(saved: dict[str, Any]) -> dict[str, Any]:
         for key, value in curriculum.items():
             mission, _, name = key.partition("_")
             nested.setdefault(mission, {})[name] = value
-        upgraded["agent"] = dict(agent, curriculum=nested)
+        upgraded["agent"] = agent = dict(agent, curriculum=nested)
+    network = agent.get("network") if isinstance(agent, dict) else None
+    if isinstance(network, dict):
+        upgraded["agent"] = dict(agent, network=ADDED_NETWORK_SETTINGS | network)
     return upgraded
 
 

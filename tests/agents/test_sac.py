@@ -50,6 +50,30 @@ def test_encoder_is_eq4_weighted_sum_of_frames():
     assert TemporalEncoder(3).init_with_output(jax.random.PRNGKey(0), obs)[0].shape == (2, 54)
 
 
+def test_critic_layer_norm_normalizes_each_hidden_layer_before_selu():
+    from sesac.agents.networks import Critic, selu
+
+    obs = np.random.default_rng(1).normal(size=(3, 15, 18)).astype(np.float32)
+    act = np.random.default_rng(2).uniform(-1, 1, size=(3, 4)).astype(np.float32)
+    critic = Critic((8, 4), 1, layer_norm=True)
+    params = critic.init(jax.random.PRNGKey(0), obs, act)["params"]
+    assert set(params) == {"TemporalEncoder_0", "in_obs", "in_action", "in_norm", "MLP_0", "Dense_0"}
+
+    def norm(x, p, eps=1e-6):  # flax's LayerNorm: scale 1, bias 0 at init
+        m, v = x.mean(-1, keepdims=True), x.var(-1, keepdims=True)
+        return (x - m) / np.sqrt(v + eps) * np.asarray(p["scale"]) + np.asarray(p["bias"])
+
+    enc = TemporalEncoder(1).apply({"params": params["TemporalEncoder_0"]}, obs)
+    dense = lambda x, p: x @ np.asarray(p["kernel"]) + (np.asarray(p["bias"]) if "bias" in p else 0.0)
+    h = np.asarray(selu(norm(dense(enc, params["in_obs"]) + dense(act, params["in_action"]), params["in_norm"])))
+    h = np.asarray(selu(norm(dense(h, params["MLP_0"]["Dense_0"]), params["MLP_0"]["LayerNorm_0"])))
+    q = dense(h, params["Dense_0"])[:, 0]
+    np.testing.assert_allclose(np.asarray(critic.apply({"params": params}, obs, act)), q, rtol=1e-4, atol=1e-5)
+    # Off (the paper's), the critic has no normalization parameters at all.
+    plain = Critic((8, 4), 1).init(jax.random.PRNGKey(0), obs, act)["params"]
+    assert "in_norm" not in plain and "LayerNorm_0" not in plain["MLP_0"]
+
+
 def test_to_env_action_maps_unit_box_to_env_box():
     low, high = np.array([-1, -1, 0, -1], np.float32), np.array([1, 1, 1, 1], np.float32)
     np.testing.assert_allclose(to_env_action(np.array([-1, 1, -1, 0]), low, high), [-1, 1, 0, 0])

@@ -73,14 +73,20 @@ def selu(x: jax.Array) -> jax.Array:
 
 
 class MLP(nn.Module):
-    """Dense layers with SELU between them (and after the last hidden layer)."""
+    """Dense layers with SELU between them (and after the last hidden layer).
+
+    ``layer_norm`` puts a LayerNorm between each Dense and its SELU (not the paper; see
+    :class:`Critic`).
+    """
 
     hidden_sizes: Sequence[int]
+    layer_norm: bool = False
 
     @nn.compact
     def __call__(self, x: jax.Array) -> jax.Array:
         for size in self.hidden_sizes:
-            x = selu(nn.Dense(size)(x))
+            x = nn.Dense(size)(x)
+            x = selu(nn.LayerNorm()(x) if self.layer_norm else x)
         return x
 
 
@@ -111,10 +117,16 @@ class Actor(nn.Module):
 
 
 class Critic(nn.Module):
-    """Q(s, a): the encoded window and the unit-box action, through the trunk, to one value."""
+    """Q(s, a): the encoded window and the unit-box action, through the trunk, to one value.
+
+    ``layer_norm`` normalizes every hidden layer before its SELU (not the paper: a remedy for
+    critics that diverge late in training, after Ball et al. 2023, "Efficient online RL with
+    offline data"; docs/DESIGN.md).
+    """
 
     hidden_sizes: Sequence[int]
     encoder_channels: int
+    layer_norm: bool = False
 
     @nn.compact
     def __call__(self, obs: jax.Array, action: jax.Array) -> jax.Array:
@@ -124,8 +136,9 @@ class Critic(nn.Module):
         # with the flat window).
         first, rest = self.hidden_sizes[0], self.hidden_sizes[1:]
         x = nn.Dense(first, name="in_obs")(encode(obs, self.encoder_channels))
-        x = selu(x + nn.Dense(first, use_bias=False, name="in_action")(action))
-        return nn.Dense(1)(MLP(rest)(x)).squeeze(-1)
+        x = x + nn.Dense(first, use_bias=False, name="in_action")(action)
+        x = selu(nn.LayerNorm(name="in_norm")(x) if self.layer_norm else x)
+        return nn.Dense(1)(MLP(rest, self.layer_norm)(x)).squeeze(-1)
 
 
 class TwinCritic(nn.Module):
@@ -133,6 +146,7 @@ class TwinCritic(nn.Module):
 
     hidden_sizes: Sequence[int]
     encoder_channels: int
+    layer_norm: bool = False
 
     @nn.compact
     def __call__(self, obs: jax.Array, action: jax.Array) -> jax.Array:
@@ -144,7 +158,7 @@ class TwinCritic(nn.Module):
             out_axes=0,
             axis_size=2,
         )
-        return twin(self.hidden_sizes, self.encoder_channels)(obs, action)
+        return twin(self.hidden_sizes, self.encoder_channels, self.layer_norm)(obs, action)
 
 
 class ValueNet(nn.Module):

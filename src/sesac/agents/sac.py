@@ -81,7 +81,7 @@ def _make_nets(action_dim: int, network: NetworkConfig, actor_lr: float, critic_
     # cool-down) share one compiled update.
     return SACNets(
         actor=make_actor(network, action_dim, state_dependent_std=True),
-        critic=TwinCritic(tuple(network.hidden_sizes), network.encoder_channels),
+        critic=TwinCritic(tuple(network.hidden_sizes), network.encoder_channels, network.critic_layer_norm),
         # One flat vector per network for Adam: a handful of fused ops instead of one per leaf
         # (the same arithmetic; +3 % updates/s measured).
         actor_opt=optax.flatten(optax.adam(actor_lr)),
