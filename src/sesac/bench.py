@@ -112,7 +112,9 @@ class BenchArgs:
     rounds: int = 3
     """Alternating rounds (the best of each side is reported)."""
     seconds: float = 20.0
-    """Seconds per side of the learner benchmark."""
+    """Wall-clock budget of the whole learner benchmark, setup and compilation included."""
+    training_run: bool = False
+    """Learner benchmark: also time a 3-episode PAM training run (env steps/s; it takes 20-60 s of the budget)."""
     json_out: Path | None = None
     """Also write the result as JSON here."""
 
@@ -140,7 +142,7 @@ def bench_cli(args: BenchArgs) -> int:
     else:
         from sesac.bench_learner import bench_learner
 
-        result = bench_learner(args.seconds)
+        result = bench_learner(args.seconds, training_run=args.training_run)
         print(json.dumps(result, indent=2))
     if args.json_out is not None:
         Path(args.json_out).write_text(json.dumps(result, indent=2) + "\n")

@@ -187,11 +187,13 @@ class _SBX:
 
 
 def _rate(side, seconds: float, chunk: int = 100) -> tuple[int, float]:
+    """Updates run and seconds taken by ``side`` in about ``seconds``: at least one chunk."""
     n, t0 = 0, time.perf_counter()
-    while time.perf_counter() - t0 < seconds:
+    while True:
         side.run(chunk)
         n += chunk
-    return n, time.perf_counter() - t0
+        if time.perf_counter() - t0 >= seconds:
+            return n, time.perf_counter() - t0
 
 
 def bench_training_run(mission: str = "pam", episodes: int = 3, method: str = "sesac") -> dict[str, Any]:
@@ -215,13 +217,18 @@ def bench_training_run(mission: str = "pam", episodes: int = 3, method: str = "s
     }
 
 
-def bench_learner(seconds: float = 5.0, *, n_transitions: int = 20_000, seed: int = 0, training_run: bool = True) -> dict[str, Any]:
-    """SAC gradient steps per second of ours and of SB3 (if installed), and their ratio.
+def bench_learner(seconds: float = 5.0, *, n_transitions: int = 20_000, seed: int = 0, training_run: bool = False) -> dict[str, Any]:
+    """SAC gradient steps per second of ours and of SB3 and sbx (if installed), and their ratios.
 
-    ``seconds`` is spent on each side, in two alternating rounds. Two like-for-like pairs: the
-    flattened window ("flat") and the product's network with the Eq. (4) encoder ("eq4"). With ``training_run`` also
-    :func:`bench_training_run` on PAM, when the environments can be made.
+    ``seconds`` bounds the whole call: building and compiling every side counts, and what is
+    left is shared by the sides in two alternating rounds. Each side runs at least one chunk of
+    100 updates a round, so a budget shorter than the setup overruns by that much; ``wall_s``
+    in the result is the time taken. Two like-for-like pairs: the flattened window ("flat") and
+    the product's network with the Eq. (4) encoder ("eq4"). With ``training_run`` also
+    :func:`bench_training_run` on PAM (a 3-episode run with its compilation, about 20-60 s of
+    the budget), when the environments can be made.
     """
+    t_start = time.perf_counter()
     pinned = _pin_xla()
     sides: dict[str, Any] = {"ours_flat": _Ours(n_transitions, seed, 0), "ours_eq4": _Ours(n_transitions, seed, 1)}
     try:
@@ -235,10 +242,17 @@ def bench_learner(seconds: float = 5.0, *, n_transitions: int = 20_000, seed: in
         sbx_error = None
     except ImportError as e:
         sbx_error = f"{type(e).__name__}: {e}"
+    extra: dict[str, Any] = {}
+    if training_run:
+        try:
+            extra["training_run"] = bench_training_run()
+        except ImportError as e:  # environments not available
+            extra["training_run"] = {"skipped": f"{type(e).__name__}: {e}"}
+    share = max(seconds - (time.perf_counter() - t_start), 0.0) / (2 * len(sides))
     totals = {name: [0, 0.0] for name in sides}
     for _ in range(2):
         for name, side in sides.items():
-            n, dt = _rate(side, seconds / 2)
+            n, dt = _rate(side, share)
             totals[name][0] += n
             totals[name][1] += dt
     rate = {name: n / dt for name, (n, dt) in totals.items()}
@@ -271,11 +285,9 @@ def bench_learner(seconds: float = 5.0, *, n_transitions: int = 20_000, seed: in
         result.setdefault("versions", {})["sbx"] = sbx.__version__
     else:
         result["sbx_skipped"] = sbx_error
-    if training_run:
-        try:
-            result["training_run"] = bench_training_run()
-        except ImportError as e:  # environments not available
-            result["training_run"] = {"skipped": f"{type(e).__name__}: {e}"}
+    result.update(extra)
+    result["budget_s"] = seconds
+    result["wall_s"] = time.perf_counter() - t_start
     return result
 
 
@@ -285,6 +297,6 @@ if __name__ == "__main__":
 
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--seconds", type=float, default=5.0)
-    parser.add_argument("--no-training-run", action="store_true")
+    parser.add_argument("--training-run", action="store_true")
     a = parser.parse_args()
-    print(json.dumps(bench_learner(a.seconds, training_run=not a.no_training_run), indent=2))
+    print(json.dumps(bench_learner(a.seconds, training_run=a.training_run), indent=2))
