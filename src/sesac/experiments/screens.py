@@ -1,0 +1,190 @@
+"""Screens and confirmations beside the grid: one table and one figure for groups of run folders.
+
+A screen (docs/RESULTS.md) compares a few variants of a method, each on a few seeds. Every
+results folder of one used to carry its own near-copy of the same table and plot script; this is
+the one they share::
+
+    python -m sesac.experiments.screens "sesac-plus=results/confirm-relabel/pam-*" \\
+        "+ LayerNorm=results/screen-ln/pam-*" --fig results/screen-ln/fig_ln_pam.png
+
+Episode numbers are 0-based indexes, as in episodes.csv (the report's tables are 1-based).
+"""
+
+from __future__ import annotations
+
+import argparse
+import csv
+import glob
+import json
+import math
+from collections.abc import Sequence
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+ROLLING = 100
+"""Episodes of the rolling success rate in the figure."""
+
+SPIKE_FACTOR = 100.0
+"""A critic-loss spike: an episode whose mean critic loss exceeds this many times the run's median."""
+
+
+@dataclass(frozen=True)
+class RunRow:
+    """What a screen reports of one run folder (None where the run does not have it yet)."""
+
+    run: str
+    seed: int | None
+    episodes: int
+    finished: bool
+    final_goal_first: int | None
+    converged: int | None
+    final_goal_successes: int
+    last500: float | None
+    """Success at the final goal over the last 500 episodes (episodes under an easier criterion count as failures)."""
+    last200: float | None
+    critic_spikes: int
+    """Episodes whose mean critic loss exceeds SPIKE_FACTOR times the run's median (a diverging critic)."""
+    final_policy: str
+    wall_min: float | None
+
+
+def _float(v: str) -> float | None:
+    try:
+        x = float(v)
+    except (TypeError, ValueError):
+        return None
+    return x if math.isfinite(x) else None
+
+
+def _seed(run: Path) -> int | None:
+    cfg = run / "config.yaml"
+    if cfg.exists():
+        for line in cfg.read_text().splitlines():
+            if line.startswith("seed:"):
+                return int(line.split(":", 1)[1])
+    return None
+
+
+def run_row(run: str | Path) -> RunRow:
+    """The screen's row of the run folder ``run`` (its episodes.csv, summary.json and eval/)."""
+    run = Path(run)
+    with open(run / "episodes.csv", newline="") as f:
+        rows = list(csv.DictReader(f))
+    final_success = [r["is_success"] == "1" and r["final_goal"] == "1" for r in rows]
+    first = next((i for i, r in enumerate(rows) if r["final_goal"] == "1"), None)
+    losses = [x for x in (_float(r.get("loss_critic", "")) for r in rows) if x is not None]
+    spikes = 0
+    if losses:
+        median = float(np.median(losses))
+        spikes = sum(x > SPIKE_FACTOR * median for x in losses) if median > 0 else 0
+    summary = json.loads((run / "summary.json").read_text()) if (run / "summary.json").exists() else None
+    policy = "–"
+    ev = run / "eval" / "results.json"
+    if ev.exists():
+        e = json.loads(ev.read_text())
+        policy = f"{round(e['success_rate'] * e['episodes'])} of {e['episodes']}"
+    n = len(rows)
+    return RunRow(
+        run=str(run),
+        seed=_seed(run),
+        episodes=n,
+        finished=summary is not None and summary.get("episodes") == n,
+        final_goal_first=first,
+        converged=summary.get("first_convergent_episode") if summary else None,
+        final_goal_successes=sum(final_success),
+        last500=100.0 * sum(final_success[-500:]) / 500 if n >= 500 else None,
+        last200=100.0 * sum(final_success[-200:]) / 200 if n >= 200 else None,
+        critic_spikes=spikes,
+        final_policy=policy,
+        wall_min=summary["wall_time_s"] / 60 if summary else None,
+    )
+
+
+def _cell(v, fmt: str = "{}") -> str:
+    return "–" if v is None else fmt.format(v)
+
+
+def markdown_table(groups: Sequence[tuple[str, Sequence[Path]]]) -> str:
+    """One row per run, grouped by variant, with each group's median first final-goal episode."""
+    lines = [
+        "| variant | seed | episodes | final goal first in force | converged (Eq. 7) | final-goal successes "
+        "| final-goal success, last 500 | last 200 | critic-loss spikes | final policy | wall time |",
+        "|---|---|---|---|---|---|---|---|---|---|---|",
+    ]
+    for label, runs in groups:
+        rows = [run_row(r) for r in runs]
+        for r in rows:
+            episodes = f"{r.episodes}" + ("" if r.finished else " (running)")
+            lines.append(
+                f"| {label} | {_cell(r.seed)} | {episodes} | {_cell(r.final_goal_first)} | {_cell(r.converged)} "
+                f"| {r.final_goal_successes} | {_cell(r.last500, '{:.1f} %')} | {_cell(r.last200, '{:.1f} %')} "
+                f"| {r.critic_spikes} | {r.final_policy} | {_cell(r.wall_min, '{:.0f} min')} |"
+            )
+        firsts = [r.final_goal_first for r in rows]
+        if rows and all(f is not None for f in firsts):
+            lines.append(f"| {label}: median | | | {int(np.median(firsts))} | | | | | | | |")
+    return "\n".join(lines)
+
+
+def plot_groups(groups: Sequence[tuple[str, Sequence[Path]]], path: str | Path, title: str = "") -> None:
+    """Final-goal success (rolling mean of ROLLING episodes) and the critic loss, per run."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, (a, b) = plt.subplots(1, 2, figsize=(13, 4.5))
+    styles = ("-", "--", ":", "-.")
+    colors = plt.rcParams["axes.prop_cycle"].by_key()["color"]
+    for g, (label, runs) in enumerate(groups):
+        for k, run in enumerate(runs):
+            with open(Path(run) / "episodes.csv", newline="") as f:
+                rows = list(csv.DictReader(f))
+            success = np.array([r["is_success"] == "1" and r["final_goal"] == "1" for r in rows], float)
+            if len(success) >= ROLLING:
+                rate = np.convolve(success, np.ones(ROLLING) / ROLLING, mode="valid")
+                a.plot(np.arange(ROLLING - 1, len(success)), rate, color=colors[g % len(colors)],
+                       ls=styles[k % len(styles)], lw=1, label=f"{label}, seed {_seed(Path(run))}")
+            loss = np.array([_float(r.get("loss_critic", "")) or np.nan for r in rows])
+            b.plot(loss, color=colors[g % len(colors)], ls=styles[k % len(styles)], lw=0.7)
+    a.set(xlabel="episode", ylabel=f"final-goal success ({ROLLING}-episode mean)", ylim=(-0.02, 1.02),
+          title=f"{title}: final-goal success".strip(": "))
+    b.set(xlabel="episode", ylabel="critic loss (episode mean)", yscale="log", title=f"{title}: critic loss".strip(": "))
+    a.legend(fontsize=7)
+    fig.tight_layout()
+    fig.savefig(path, dpi=100)
+    plt.close(fig)
+
+
+def parse_group(text: str) -> tuple[str, list[Path]]:
+    """``"label=glob"`` as the label and the sorted run folders (with an episodes.csv) it matches."""
+    label, sep, pattern = text.partition("=")
+    if not sep or not label or not pattern:
+        raise ValueError(f"a group is LABEL=GLOB, got {text!r}")
+    runs = sorted(Path(p) for p in glob.glob(pattern) if (Path(p) / "episodes.csv").is_file())
+    if not runs:
+        raise ValueError(f"no run folder (with an episodes.csv) matches {pattern!r}")
+    return label, runs
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("groups", nargs="+", help="LABEL=GLOB of run folders, one per variant")
+    parser.add_argument("--fig", type=Path, help="also write the figure here (PNG)")
+    parser.add_argument("--title", default="")
+    a = parser.parse_args(argv)
+    try:
+        groups = [parse_group(g) for g in a.groups]
+    except ValueError as e:
+        parser.error(str(e))
+    print(markdown_table(groups))
+    if a.fig is not None:
+        plot_groups(groups, a.fig, a.title)
+        print(f"wrote {a.fig}")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
