@@ -12,7 +12,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from sesac.envs.observation import ALTITUDE_SCALE_KM, DISTANCE_SCALE_KM, FEATURES, SPEED_SCALE_MPS
+from sesac.envs.observation import ALTITUDE_SCALE_KM, DISTANCE_SCALE_KM, FEATURES, SPEED_SCALE_MPS, decode
 from sesac.sim.geometry import wrap_angle
 
 _I = {name: i for i, name in enumerate(FEATURES)}
@@ -70,6 +70,7 @@ class PursuitPilot:
         lead_above_km: float = 0.15,
         chase_speed_mps: float = 150.0,
         track_steering: bool = True,
+        angle_encoding: str = "raw",
     ) -> None:
         if mission not in ("pam", "mtcm"):
             raise ValueError(f"unknown mission {mission!r}; choose pam or mtcm")
@@ -80,6 +81,7 @@ class PursuitPilot:
         self.lead_above_km = lead_above_km
         self.chase_speed_mps = chase_speed_mps
         self.track_steering = track_steering
+        self.angle_encoding = angle_encoding  # the observation's (sesac.envs.observation.ANGLE_ENCODINGS)
         self.reset()
 
     def reset(self) -> None:
@@ -95,6 +97,8 @@ class PursuitPilot:
         the line of sight.
         """
         f = obs[-1]
+        if self.angle_encoding != "raw":
+            f = [decode(f, self.angle_encoding)[name] for name in FEATURES]
         phi, theta, psi = float(f[_I["phi"]]), float(f[_I["theta"]]), float(f[_I["psi"]])
         u, v, w = (float(f[_I[k]]) * SPEED_SCALE_MPS for k in ("u", "v", "w"))
         p, q = float(f[_I["p"]]), float(f[_I["q"]])

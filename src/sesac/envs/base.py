@@ -11,7 +11,7 @@ import numpy as np
 
 from sesac.envs.config import FlightConfig, config_with
 from sesac.envs.criteria import Criterion
-from sesac.envs.observation import FrameWindow, frame, observation_bounds
+from sesac.envs.observation import FRAMES, FrameWindow, features, observation_bounds
 from sesac.envs.starts import Start
 from sesac.envs.rewards import FAILURE_REWARD, failure_reason
 from sesac.sim.geometry import RelativeGeometry, relative_geometry
@@ -58,8 +58,9 @@ class FlightEnv(gym.Env):
         self._criterion: Criterion = config.criterion  # type: ignore[attr-defined]
         # ``simulation`` lets tests drive the env with a scripted stand-in for JSBSim.
         self.sim = simulation if simulation is not None else Simulation(config.aircraft, config.sim_hz)
-        self._window = FrameWindow(config.window)
-        low, high = observation_bounds(config.window)
+        self._frame = FRAMES[config.angle_encoding]
+        self._window = FrameWindow(config.window, len(features(config.angle_encoding)))
+        low, high = observation_bounds(config.window, config.angle_encoding)
         self.observation_space = gym.spaces.Box(low, high, dtype=np.float32)
         self.action_space = gym.spaces.Box(ACTION_LOW, ACTION_HIGH, dtype=np.float32)
         self._steps_per_action = config.sim_steps_per_action
@@ -168,7 +169,7 @@ class FlightEnv(gym.Env):
         self._mission_reset()
         self._state = self.sim.state()
         self._geometry = self._relative(self._state, 0.0)
-        obs = self._window.reset(frame(self._state, self._geometry))
+        obs = self._window.reset(self._frame(self._state, self._geometry))
         self._needs_reset = False
         if self.render_mode is not None:
             self._track = [(self._state.position_enu_m, self.target.position(0.0))]
@@ -220,7 +221,7 @@ class FlightEnv(gym.Env):
                 failure = would_fail
                 if failure:
                     terms["failure"] = FAILURE_REWARD
-            obs = self._window.push(frame(state, geometry))
+            obs = self._window.push(self._frame(state, geometry))
         self._state, self._geometry = state, geometry
         if self.render_mode is not None:
             self._track.append((state.position_enu_m, self.target.position(self._time_s)))

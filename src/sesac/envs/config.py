@@ -7,6 +7,7 @@ from dataclasses import dataclass, field
 from typing import ClassVar
 
 from sesac.envs.criteria import MtcmCriterion, PamCriterion
+from sesac.envs.observation import ANGLE_ENCODINGS
 from sesac.envs.starts import ChaseStart, Start, StartRanges, start_ranges, with_wind
 from sesac.sim.simulation import InitialCondition
 
@@ -31,6 +32,9 @@ class FlightConfig:
     """the aircraft's initial condition"""
     target_altitude_ft: float = 500.0
     """target altitude above mean sea level [ft]"""
+    angle_encoding: str = "raw"
+    """the observation's angles that wrap at ±π (φ, ψ, H): "raw" (the paper's 18 features) or
+    "sincos" (each as its sine and cosine: 21 features; not the paper)"""
 
     def __post_init__(self) -> None:
         if self.sim_hz <= 0:
@@ -43,6 +47,8 @@ class FlightConfig:
             raise ValueError(f"max_time_s must be positive, got {self.max_time_s!r}")
         if not self.altitude_floor_km >= 0.0:
             raise ValueError(f"altitude_floor_km must be non-negative, got {self.altitude_floor_km!r}")
+        if self.angle_encoding not in ANGLE_ENCODINGS:
+            raise ValueError(f"angle_encoding must be one of {', '.join(ANGLE_ENCODINGS)}, got {self.angle_encoding!r}")
 
     @property
     def sim_steps_per_action(self) -> int:

@@ -1,6 +1,14 @@
-"""The 18 observation features (the paper's Table 1), their scales, and the frame window."""
+"""The 18 observation features (the paper's Table 1), their scales, and the frame window.
+
+``angle_encoding="sincos"`` (an option, not the paper) replaces each angle that wraps at ±π
+(roll φ, heading ψ and the line of sight's azimuth H) by its sine and cosine, so that a heading
+through due south is no jump of 2π: 21 features (:data:`SINCOS_FEATURES`). The default, "raw",
+is the paper's 18 (:data:`FEATURES`).
+"""
 
 from __future__ import annotations
+
+import math
 
 import numpy as np
 
@@ -37,6 +45,13 @@ FEATURE_SCALES = {
     "H": "heading angle to the target (line-of-sight azimuth) [rad]",
     "AA": "aspect angle [rad], in [0, pi]",
     "HCA": "heading cross angle [rad], in [0, pi]",
+    # angle_encoding="sincos" gives these in place of phi, psi and H:
+    "sin_phi": "sine of the roll angle",
+    "cos_phi": "cosine of the roll angle",
+    "sin_psi": "sine of the heading",
+    "cos_psi": "cosine of the heading",
+    "sin_H": "sine of the line of sight's azimuth",
+    "cos_H": "cosine of the line of sight's azimuth",
 }
 """What each feature is and how it is scaled: the one place that says it."""
 
@@ -61,16 +76,38 @@ FEATURE_BOUNDS = {
     "H": (-_PI, _PI),
     "AA": (0.0, _PI),
     "HCA": (0.0, _PI),
+    **{f"{fn}_{angle}": (-1.0, 1.0) for angle in ("phi", "psi", "H") for fn in ("sin", "cos")},
 }
 """Bounds of each scaled feature: the sanity bounds of :mod:`sesac.sim.properties` scaled
 (a state outside them ends the episode as diverged), angles by definition, and distances up
 to 1,000 km, which no episode's time limit lets the aircraft reach."""
 
 
-def observation_bounds(window: int) -> tuple[np.ndarray, np.ndarray]:
-    """Low and high arrays of shape (window, 18) for the observation space."""
-    low = np.array([FEATURE_BOUNDS[f][0] for f in FEATURES], dtype=np.float32)
-    high = np.array([FEATURE_BOUNDS[f][1] for f in FEATURES], dtype=np.float32)
+ANGLE_ENCODINGS = ("raw", "sincos")
+"""How the observation gives the angles that wrap at ±π: as angles (the paper), or sin and cos."""
+
+WRAPPING_ANGLES = ("phi", "psi", "H")
+"""The features that wrap at ±π. θ and P lie in [−π/2, π/2]; AA and HCA in [0, π], where they
+are continuous (|HCA| folds the wrap away)."""
+
+SINCOS_FEATURES = tuple(
+    name for f in FEATURES for name in ((f"sin_{f}", f"cos_{f}") if f in WRAPPING_ANGLES else (f,))
+)
+"""Feature order of a frame with ``angle_encoding="sincos"`` (21 features)."""
+
+
+def features(angle_encoding: str = "raw") -> tuple[str, ...]:
+    """The feature names of a frame, in order, for an angle encoding."""
+    if angle_encoding not in ANGLE_ENCODINGS:
+        raise ValueError(f"angle_encoding must be one of {', '.join(ANGLE_ENCODINGS)}, got {angle_encoding!r}")
+    return FEATURES if angle_encoding == "raw" else SINCOS_FEATURES
+
+
+def observation_bounds(window: int, angle_encoding: str = "raw") -> tuple[np.ndarray, np.ndarray]:
+    """Low and high arrays of shape (window, features) for the observation space."""
+    names = features(angle_encoding)
+    low = np.array([FEATURE_BOUNDS[f][0] for f in names], dtype=np.float32)
+    high = np.array([FEATURE_BOUNDS[f][1] for f in names], dtype=np.float32)
     return np.tile(low, (window, 1)), np.tile(high, (window, 1))
 
 
@@ -96,6 +133,31 @@ def frame(state: AircraftState, geometry: RelativeGeometry) -> list[float]:
         geometry.aa_rad,
         geometry.hca_rad,
     ]
+
+
+def frame_sincos(state: AircraftState, geometry: RelativeGeometry) -> list[float]:
+    """The 21 features of one time step, in :data:`SINCOS_FEATURES` order: :func:`frame` with φ, ψ
+    and H each replaced by its sine and cosine."""
+    raw = frame(state, geometry)
+    phi, psi, h = state.roll_rad, state.heading_rad, geometry.los_heading_rad
+    return [
+        raw[0], math.sin(phi), math.cos(phi), raw[2], math.sin(psi), math.cos(psi), *raw[4:15],
+        math.sin(h), math.cos(h), raw[16], raw[17],
+    ]
+
+
+FRAMES = {"raw": frame, "sincos": frame_sincos}
+"""The frame function of each angle encoding."""
+
+
+def decode(newest: np.ndarray, angle_encoding: str = "raw") -> dict[str, float]:
+    """The 18 raw features (:data:`FEATURES`) by name from one frame of either encoding; an
+    angle given as sin and cos comes back as ``atan2(sin, cos)`` in (−π, π]."""
+    values = dict(zip(features(angle_encoding), (float(x) for x in newest)))
+    for angle in WRAPPING_ANGLES:
+        if angle not in values:
+            values[angle] = math.atan2(values.pop(f"sin_{angle}"), values.pop(f"cos_{angle}"))
+    return {f: values[f] for f in FEATURES}
 
 
 class FrameWindow:
