@@ -110,3 +110,25 @@ def test_mtcm_success_needs_the_whole_streak_inside_the_new_cone():
     assert terminated.tolist() == [False, True] and rewards.tolist() == pytest.approx([100.3, 100.3])
     rewards, terminated = relabeler.judge(history.astype(np.float64), valid, tight.astype(np.float64))
     assert terminated.tolist() == [False, False] and rewards.tolist() == pytest.approx([0.3, 0.3])
+
+
+def test_mtcm_success_that_does_not_end_the_episode_ends_nothing_and_spares_no_failure():
+    from sesac.agents.relabel import for_mission
+    from sesac.envs.criteria import MtcmCriterion
+
+    relabeler = for_mission("mtcm", 5, success_ends=False)
+    loose = relabeler.criterion_vector(MtcmCriterion(distance_km=3.5, angle_deg=45.0)).astype(np.float64)
+    # Six steps in the loose cone, the sixth failing (say, below the floor): the fifth completes the
+    # streak and is not terminal; the sixth earns its cone step and -100, and ends the episode.
+    records = np.array([_mtcm_step(3.0, 30.0)] * 5 + [_mtcm_step(3.0, 30.0, fails=1.0)], np.float64)
+    history, valid = relabeler.gather(records, np.arange(6), np.arange(6))
+    rewards, terminated = relabeler.judge(history, valid, loose)
+    assert terminated.tolist() == [False] * 5 + [True]
+    assert rewards.tolist() == pytest.approx([100.3] * 5 + [100.3 - 100.0])
+    assert relabeler.episode_score(records, loose) == pytest.approx(6 * 100.3 - 100.0)
+    # Ours ends the episode at the fifth step, and a failing sixth would have been spared at a success.
+    ours = for_mission("mtcm", 5)
+    rewards, terminated = ours.judge(history, valid, loose)
+    assert terminated.tolist() == [False] * 4 + [True, True] and rewards.tolist() == pytest.approx([100.3] * 6)
+    with pytest.raises(ValueError, match="PAM"):
+        for_mission("pam", success_ends=False)

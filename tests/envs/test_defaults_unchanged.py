@@ -3,8 +3,9 @@
 ``data/default_flights.npz`` holds what commit 46baee6 gave on four fixed flights (PAM and MTCM,
 40 steps of random actions and a whole scripted-pilot episode): the newest frame of every
 observation, every reward, termination and truncation, and every relabel record
-(``make_default_reference.py`` writes it). The defaults must give the same again, and so must
-the environment of a default ``sesac train`` configuration.
+(``make_default_reference.py`` writes it). The defaults must give the same again, and so must an
+environment whose MDP options are all spelled out at their default values, and the environment of
+a default ``sesac train`` configuration.
 """
 
 from __future__ import annotations
@@ -20,17 +21,25 @@ from tests.envs.make_default_reference import RANDOM_STEPS, fly, random_actions
 
 REFERENCE = Path(__file__).parent / "data" / "default_flights.npz"
 
+SPELLED_OUT = {
+    "pam": dict(angle_encoding="raw", overshoot="aa", max_time_s=120.0),
+    "mtcm": dict(angle_encoding="raw", aspect_angle="3d", success_ends=True, max_time_s=180.0),
+}
+"""Every MDP option at its default value, by mission."""
+
 
 def _make(mission: str, how: str):
     if how == "default":
         return sesac.envs.make(mission)
+    if how == "spelled out":
+        return sesac.envs.make(mission, **SPELLED_OUT[mission])
     from sesac.config import TrainConfig
     from sesac.rollout import make_env
 
     return make_env(TrainConfig(mission=mission))
 
 
-@pytest.mark.parametrize("how", ["default", "train config"])
+@pytest.mark.parametrize("how", ["default", "spelled out", "train config"])
 @pytest.mark.parametrize("mission", ["pam", "mtcm"])
 def test_the_default_flights_are_unchanged(mission, how):
     ref = np.load(REFERENCE)

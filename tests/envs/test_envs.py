@@ -13,6 +13,13 @@ from sesac.envs import ENV_IDS, MtcmCriterion, PamCriterion
 MISSIONS = sorted(ENV_IDS)
 
 
+OPTIONS = {
+    "pam": dict(angle_encoding="sincos", overshoot="passed", max_time_s=300.0),
+    "mtcm": dict(angle_encoding="sincos", aspect_angle="2d", success_ends=False, max_time_s=240.0),
+}
+"""Every MDP option of each mission away from its default (docs/DESIGN.md, "MDP options")."""
+
+
 @pytest.mark.parametrize("env_id", sorted(ENV_IDS.values()))
 def test_check_env(env_id):
     env = gym.make(env_id)
@@ -21,24 +28,37 @@ def test_check_env(env_id):
 
 
 @pytest.mark.parametrize("mission", MISSIONS)
-def test_same_seed_same_actions_same_observations(mission):
+def test_check_env_with_the_mdp_options(mission):
+    env = gym.make(ENV_IDS[mission], **OPTIONS[mission])
+    assert env.observation_space.shape == (15, 21)
+    check_env(env.unwrapped, skip_render_check=True)
+    env.close()
+
+
+@pytest.mark.parametrize("options", [False, True], ids=["defaults", "options"])
+@pytest.mark.parametrize("mission", MISSIONS)
+def test_same_seed_same_actions_same_observations(mission, options):
+    settings = OPTIONS[mission] if options else {}
     actions = np.random.default_rng(3).uniform([-1, -1, 0, -1], [1, 1, 1, 1], size=(60, 4)).astype(np.float32)
 
     def rollout(env):
         obs, _ = env.reset(seed=7)
-        out = [obs]
+        out, rest = [obs], []
         for a in actions:
-            obs, reward, terminated, truncated, _ = env.step(a)
+            obs, reward, terminated, truncated, info = env.step(a)
+            assert env.observation_space.contains(obs)
             out.append(obs)
+            rest.append((reward, terminated, truncated, {k: v for k, v in info.items() if not isinstance(v, np.ndarray)},
+                         info["agent_enu_m"].tolist()))
             if terminated or truncated:
                 break
-        return np.stack(out)
+        return np.stack(out), rest
 
-    a_env, b_env = sesac.envs.make(mission), sesac.envs.make(mission)
-    first = rollout(a_env)
-    assert np.array_equal(first, rollout(b_env))
-    # The same JSBSim instance, reset again, flies the same flight.
-    assert np.array_equal(first, rollout(a_env))
+    a_env, b_env = sesac.envs.make(mission, **settings), sesac.envs.make(mission, **settings)
+    first, first_rest = rollout(a_env)
+    for again in (rollout(b_env), rollout(a_env)):  # another instance; the same one reset again
+        assert np.array_equal(first, again[0])
+        assert first_rest == again[1]
 
 
 def test_initial_condition_pam():
@@ -75,6 +95,31 @@ def test_scripted_pilot_succeeds_at_the_final_criterion(mission):
     record = rollout(env, pilot.act, seed=0)
     assert record.is_success, record.failure
     assert record.score >= 490.0
+
+
+@pytest.mark.parametrize("mission", MISSIONS)
+def test_scripted_pilot_flies_the_sincos_observation_as_the_raw_one(mission):
+    from sesac.pilots import PursuitPilot
+    from sesac.rollout import rollout
+
+    raw = rollout(sesac.envs.make(mission), PursuitPilot(mission).act, seed=0, record=True)
+    enc = rollout(sesac.envs.make(mission, angle_encoding="sincos"), PursuitPilot(mission, angle_encoding="sincos").act,
+                  seed=0, record=True)
+    assert enc.is_success and enc.steps == raw.steps
+    # The decoded angles differ from the raw float32 ones in their last bits only.
+    assert enc.score == pytest.approx(raw.score, abs=1e-3)
+
+
+def test_mtcm_goes_on_after_its_success_when_told_to():
+    from sesac.pilots import PursuitPilot
+    from sesac.rollout import rollout
+
+    ends = rollout(sesac.envs.make("mtcm"), PursuitPilot("mtcm").act, seed=0, record=True)
+    goes_on = rollout(sesac.envs.make("mtcm", success_ends=False), PursuitPilot("mtcm").act, seed=0, record=True)
+    assert ends.is_success and goes_on.is_success
+    # The same flight to the success, then on to the time limit or a failure, cone steps still paying.
+    assert goes_on.steps > ends.steps and goes_on.reward_terms["cone"] >= ends.reward_terms["cone"]
+    assert goes_on.truncated or goes_on.failure in ("ground", "overshoot")
 
 
 def test_criterion_can_be_set_and_read_back_through_the_wrappers():

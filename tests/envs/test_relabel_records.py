@@ -17,14 +17,20 @@ from sesac.pilots import PursuitPilot
 
 
 @pytest.mark.parametrize(
-    ("mission", "criterion"),
-    [("pam", PamCriterion(radius_km=2.0)), ("pam", PamCriterion()), ("mtcm", MtcmCriterion()),
-     ("mtcm", MtcmCriterion(distance_km=3.5, angle_deg=45.0))],
+    ("mission", "criterion", "options"),
+    [("pam", PamCriterion(radius_km=2.0), {}), ("pam", PamCriterion(), {}), ("mtcm", MtcmCriterion(), {}),
+     ("mtcm", MtcmCriterion(distance_km=3.5, angle_deg=45.0), {}),
+     # The MDP options: the records follow the environment's readings.
+     ("pam", PamCriterion(radius_km=2.0), {"overshoot": "passed"}), ("pam", PamCriterion(), {"overshoot": "passed"}),
+     ("mtcm", MtcmCriterion(), {"aspect_angle": "2d"}),
+     ("mtcm", MtcmCriterion(distance_km=3.5, angle_deg=45.0), {"success_ends": False}),
+     ("mtcm", MtcmCriterion(), {"success_ends": False, "aspect_angle": "2d"})],
+    ids=lambda x: ",".join(f"{k}={v}" for k, v in x.items()) if isinstance(x, dict) else None,
 )
-def test_records_judged_under_the_flown_criterion_give_the_env_reward(mission, criterion):
-    env = sesac.envs.make(mission)
+def test_records_judged_under_the_flown_criterion_give_the_env_reward(mission, criterion, options):
+    env = sesac.envs.make(mission, **options)
     env.unwrapped.set_criterion(criterion)
-    relabeler = for_mission(mission, 5)
+    relabeler = for_mission(mission, 5, options.get("success_ends", True))
     crit = relabeler.criterion_vector(criterion).astype(np.float64)
     pilot = PursuitPilot(mission)
     obs, info = env.reset(seed=0)

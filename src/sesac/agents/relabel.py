@@ -22,11 +22,13 @@ from sesac.envs.rewards import MTCM_RELABEL_FIELDS, PAM_RELABEL_FIELDS, mtcm_rel
 
 
 class Relabeler(NamedTuple):
-    """How one mission's steps are judged again: its record fields and how many steps a judgement reads."""
+    """How one mission's steps are judged again: its record fields, how many steps a judgement
+    reads, and whether a success ends the episode (MTCM's ``success_ends`` option)."""
 
     mission: str
     fields: tuple[str, ...]
     history: int
+    success_ends: bool = True
 
     def criterion_vector(self, criterion) -> np.ndarray:
         """The criterion as the float32 vector :meth:`judge` reads (PAM: radius; MTCM: distance, angle)."""
@@ -41,7 +43,7 @@ class Relabeler(NamedTuple):
         those before it (oldest first), ``valid[..., j]`` whether each lies in the episode."""
         if self.mission == "pam":
             return pam_relabel(history[..., -1, :], criterion[0], xp)
-        return mtcm_relabel(history, valid, criterion[0], criterion[1], xp)
+        return mtcm_relabel(history, valid, criterion[0], criterion[1], xp, self.success_ends)
 
     def gather(self, records, pos, slots, xp=np):
         """(history, valid) of the transitions at ``slots`` of a buffer's ring (records per slot,
@@ -63,10 +65,16 @@ class Relabeler(NamedTuple):
         return float(rewards[: end + 1].sum())
 
 
-def for_mission(mission: str, hold_steps: int = MtcmCriterion.hold_steps) -> Relabeler:
-    """The relabeler of ``mission`` ("pam" or "mtcm"; MTCM's streak of ``hold_steps``)."""
+def for_mission(mission: str, hold_steps: int = MtcmCriterion.hold_steps, success_ends: bool = True) -> Relabeler:
+    """The relabeler of ``mission`` ("pam" or "mtcm"; MTCM's streak of ``hold_steps``, and whether
+    its success ends the episode, as the environment's ``success_ends``; PAM's always does).
+
+    The records suffice under every environment option: each step's failure is recorded as the
+    environment's overshoot and AA readings judged it, and neither depends on the criterion."""
     if mission == "pam":
+        if not success_ends:
+            raise ValueError("PAM's success always ends the episode (success_ends=False is MTCM's option)")
         return Relabeler("pam", PAM_RELABEL_FIELDS, 1)
     if mission == "mtcm":
-        return Relabeler("mtcm", MTCM_RELABEL_FIELDS, int(hold_steps))
+        return Relabeler("mtcm", MTCM_RELABEL_FIELDS, int(hold_steps), bool(success_ends))
     raise ValueError(f"no relabeling for mission {mission!r}")

@@ -276,10 +276,13 @@ class SACLearner:
     :meth:`end_episode` after each episode; the learner decides when to take gradient steps:
     with ``update_schedule="episode"`` (Algorithm 1) as many as the episode had steps after it ends,
     with ``"step"`` one after every step; none before ``learning_starts`` environment steps.
+    ``success_ends``: whether the mission's success ends an episode (MTCM's environment option),
+    which a relabeling learner's judgement follows.
     """
 
     def __init__(self, agent_cfg, obs_shape: tuple[int, int], action_dim: int, seed: int, *,
-                 update_schedule: str = "episode", learning_starts: int = 1000, mission: str = "pam") -> None:
+                 update_schedule: str = "episode", learning_starts: int = 1000, mission: str = "pam",
+                 success_ends: bool = True) -> None:
         sac_cfg = agent_cfg.sac
         self.cfg = agent_cfg
         self.update_schedule = update_schedule
@@ -290,7 +293,8 @@ class SACLearner:
         self.state = init_state(self.nets, init_key, tuple(obs_shape), sac_cfg.init_alpha)
         self.rng = np.random.default_rng(np.random.SeedSequence([seed, 0x5AC]))
         window, frame_dim = obs_shape
-        self.relabeler = for_mission(mission, agent_cfg.curriculum.mtcm.hold_steps) if sac_cfg.relabel else None
+        self.relabeler = (for_mission(mission, agent_cfg.curriculum.mtcm.hold_steps, success_ends)
+                          if sac_cfg.relabel else None)
         shape = dict(window=window, frame_dim=frame_dim, action_dim=action_dim,
                      relabel_dim=len(self.relabeler.fields) if self.relabeler else 0)
         self.replay = ReplayBuffer(sac_cfg.replay_capacity, **shape)

@@ -32,6 +32,9 @@ class FlightEnv(gym.Env):
     metadata = {"render_modes": ["rgb_array"], "render_fps": 5}
     reward_terms: tuple[str, ...] = ()
     mission: str = ""
+    # A mission's readings: whether its success ends the episode, and a moving target's AA in 2D.
+    _success_ends: bool = True
+    _horizontal_aa: bool = False
 
     config_class: type[FlightConfig] = FlightConfig
 
@@ -72,6 +75,7 @@ class FlightEnv(gym.Env):
         self.target = self._make_target(self._nominal)
         self._steps = 0
         self._time_s = 0.0
+        self._succeeded = False  # the episode has had its success (it may go on: _success_ends)
         self._state: AircraftState | None = None
         self._geometry: RelativeGeometry | None = None
         self._needs_reset = True
@@ -114,6 +118,11 @@ class FlightEnv(gym.Env):
     ) -> tuple[dict[str, float], bool, str]:
         """Return (reward terms, success, failure reason) of one agent step."""
         raise NotImplementedError
+
+    def _failure_reason(self, state: AircraftState, geometry: RelativeGeometry) -> str:
+        """"ground" below the altitude floor, "overshoot" when AA > 90°, else "" (a mission may read
+        the overshoot otherwise)."""
+        return failure_reason(state.position_enu_m[2] / 1000.0, geometry.aa_rad, self.config.altitude_floor_km)
 
     # --- gymnasium API ----------------------------------------------------------------------------
     def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None):
@@ -166,6 +175,7 @@ class FlightEnv(gym.Env):
         self.target = self._make_target(start)
         self._steps = 0
         self._time_s = 0.0
+        self._succeeded = False
         self._mission_reset()
         self._state = self.sim.state()
         self._geometry = self._relative(self._state, 0.0)
@@ -214,10 +224,9 @@ class FlightEnv(gym.Env):
             )
             # Judged even at a success, for the learner that judges the step again under another
             # criterion (info["relabel"]).
-            would_fail = failure or failure_reason(
-                state.position_enu_m[2] / 1000.0, geometry.aa_rad, self.config.altitude_floor_km
-            )
-            if not success and not failure:
+            would_fail = failure or self._failure_reason(state, geometry)
+            # A success that does not end the episode does not spare the step its failure.
+            if not (success and self._success_ends) and not failure:
                 failure = would_fail
                 if failure:
                     terms["failure"] = FAILURE_REWARD
@@ -226,7 +235,8 @@ class FlightEnv(gym.Env):
         if self.render_mode is not None:
             self._track.append((state.position_enu_m, self.target.position(self._time_s)))
 
-        terminated = success or bool(failure)
+        self._succeeded = self._succeeded or success
+        terminated = (success and self._success_ends) or bool(failure)
         truncated = not terminated and self._steps >= self._max_steps
         reward = float(sum(terms.values()))
         info = self._info(state, geometry)
@@ -236,8 +246,10 @@ class FlightEnv(gym.Env):
         if record is not None:
             info["relabel"] = record
         if terminated or truncated:
-            info["is_success"] = success
-            info["failure"] = failure if failure else ("timeout" if truncated else "")
+            # Where the success does not end the episode, an episode that had it is a success
+            # however it ends, and reaching the time limit after it is no failure.
+            info["is_success"] = self._succeeded
+            info["failure"] = failure if failure else ("timeout" if truncated and not self._succeeded else "")
             info["diverged"] = diverged
             self._needs_reset = True
         return obs, reward, terminated, truncated, info
@@ -258,6 +270,7 @@ class FlightEnv(gym.Env):
             state.heading_rad,
             self.target.position(t_s),
             self.target.velocity(t_s),
+            self._horizontal_aa,
         )
 
     def _sane(self) -> bool:

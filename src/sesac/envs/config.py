@@ -8,6 +8,7 @@ from typing import ClassVar
 
 from sesac.envs.criteria import MtcmCriterion, PamCriterion
 from sesac.envs.observation import ANGLE_ENCODINGS
+from sesac.envs.rewards import PAM_OVERSHOOTS
 from sesac.envs.starts import ChaseStart, Start, StartRanges, start_ranges, with_wind
 from sesac.sim.simulation import InitialCondition
 
@@ -73,11 +74,16 @@ class PamConfig(FlightConfig):
     """success criterion at the start (a curriculum may change it while the env lives)"""
     starts: StartRanges = field(default_factory=StartRanges)
     """ranges the episode's start is drawn from (default: the nominal start above, every episode)"""
+    overshoot: str = "aa"
+    """the failure "AA > 90°": "aa", the velocity points away from the target (ours); "passed", the
+    aircraft has flown past the target's plane, square to the approach (a reading, not our default)"""
 
     def __post_init__(self) -> None:
         super().__post_init__()
         if not self.target_distance_km > 0.0:
             raise ValueError(f"target_distance_km must be positive, got {self.target_distance_km!r}")
+        if self.overshoot not in PAM_OVERSHOOTS:
+            raise ValueError(f"overshoot must be one of {', '.join(PAM_OVERSHOOTS)}, got {self.overshoot!r}")
         if not self.starts.fixed:
             self.starts.check(self.nominal_start, self.altitude_floor_km)
 
@@ -114,6 +120,12 @@ class MtcmConfig(FlightConfig):
     """success criterion at the start (a curriculum may change it while the env lives)"""
     starts: StartRanges = field(default_factory=StartRanges)
     """ranges the episode's start is drawn from (default: the nominal start above, every episode)"""
+    aspect_angle: str = "3d"
+    """AA, in the observation, the cone and the overshoot: "3d", the angle in space (ours), or "2d",
+    the angle of the horizontal projections (a reading, not our default)"""
+    success_ends: bool = True
+    """the success (hold_steps cone steps in a row) ends the episode (ours); False: the episode goes
+    on to the time limit or a failure, every cone step still earning +100 (a reading)"""
 
     @property
     def nominal_start(self) -> ChaseStart:
@@ -139,6 +151,8 @@ class MtcmConfig(FlightConfig):
             raise ValueError(f"target_speed_kts must be non-negative, got {self.target_speed_kts!r}")
         if self.target_turn not in ("left", "right"):
             raise ValueError(f"target_turn must be 'left' or 'right', got {self.target_turn!r}")
+        if self.aspect_angle not in ("3d", "2d"):
+            raise ValueError(f"aspect_angle must be '3d' or '2d', got {self.aspect_angle!r}")
         if not self.starts.fixed:
             self.starts.check(self.nominal_start, self.altitude_floor_km)
 

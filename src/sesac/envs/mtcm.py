@@ -24,7 +24,8 @@ class TargetChaseEnv(FlightEnv):
     ## Observation
     As PAM (15 × 18 frames); AA is the angle between the target's tail direction and the line
     from the target to the agent (0 straight behind), HCA the angle between the agent's heading
-    and the target's course.
+    and the target's course. AA is a 3D angle; ``aspect_angle="2d"`` (a reading, not the default)
+    takes it between the horizontal projections, in the observation, the cone and the overshoot.
 
     ## Action
     As PAM.
@@ -41,7 +42,11 @@ class TargetChaseEnv(FlightEnv):
 
     ## Episode end
     Terminated on success (``hold_steps`` = 5 cone steps in a row) or failure; truncated at
-    ``max_time_s`` (180 s: 900 steps at 5 Hz).
+    ``max_time_s`` (180 s: 900 steps at 5 Hz; a setting). With ``success_ends=False`` (a reading
+    of the paper's scores above 500, not the default) the success does not end the episode: it
+    goes on, every cone step earning +100, to the time limit or a failure, and
+    ``info["is_success"]`` says whether the success came at some step (``info["failure"]`` is then
+    the failure that ended it, or "" at the time limit).
 
     ## Version history
     - v0: first version.
@@ -55,6 +60,8 @@ class TargetChaseEnv(FlightEnv):
     def __init__(self, config: MtcmConfig | None = None, simulation=None, render_mode: str | None = None, **settings) -> None:
         self._hold = 0
         super().__init__(config, simulation, render_mode, **settings)
+        self._success_ends = self.config.success_ends
+        self._horizontal_aa = self.config.aspect_angle == "2d"
 
     def _make_target(self, start: ChaseStart) -> CirclingTarget:
         bearing_deg = self.config.initial.heading_deg

@@ -6,7 +6,7 @@ import math
 
 from sesac.envs.base import FlightEnv
 from sesac.envs.config import PamConfig
-from sesac.envs.rewards import PAM_SUCCESS_REWARD, distance_reward, pam_success
+from sesac.envs.rewards import PAM_SUCCESS_REWARD, distance_reward, failure_reason, pam_success, passed_target
 from sesac.envs.target import FixedTarget
 from sesac.sim.geometry import RelativeGeometry, segment_closest_distance
 from sesac.envs.starts import Start
@@ -31,12 +31,17 @@ class PrecisionApproachEnv(FlightEnv):
     - ``distance``: D_{t−1} − D_t in km, every step (at success, up to the closest approach).
     - ``success``: +500 when the closest approach along the step is inside the criterion's radius.
     - ``failure``: −100 below 0.1 km altitude, when AA > 90° (overshoot), or when the simulation diverges.
+      With ``overshoot="passed"`` (a reading of the paper's "overtaking the target", not the
+      default) the overshoot is instead the aircraft's being past the vertical plane through the
+      target square to the approach (:func:`sesac.envs.rewards.passed_target`); flying away from
+      the target short of it is then no failure.
 
     ``info["relabel"]`` holds what judging the step under another radius needs
     (:data:`sesac.envs.rewards.PAM_RELABEL_FIELDS`; :func:`sesac.envs.rewards.pam_relabel`).
 
     ## Episode end
-    Terminated on success or failure; truncated at ``max_time_s`` (120 s: 600 steps at 5 Hz).
+    Terminated on success or failure; truncated at ``max_time_s`` (120 s: 600 steps at 5 Hz; a
+    setting).
     ``info["is_success"]`` and ``info["failure"]`` are set at the end.
 
     ## Arguments
@@ -53,6 +58,15 @@ class PrecisionApproachEnv(FlightEnv):
 
     def __init__(self, config: PamConfig | None = None, simulation=None, render_mode: str | None = None, **settings) -> None:
         super().__init__(config, simulation, render_mode, **settings)
+
+    def _failure_reason(self, state: AircraftState, geometry: RelativeGeometry) -> str:
+        if self.config.overshoot == "aa":
+            return super()._failure_reason(state, geometry)
+        # "passed": along the approach, the horizontal line from the start (the origin) to the target.
+        bearing = math.radians(self.config.initial.heading_deg)
+        along_km = geometry.dx_km * math.sin(bearing) + geometry.dy_km * math.cos(bearing)
+        return failure_reason(state.position_enu_m[2] / 1000.0, geometry.aa_rad, self.config.altitude_floor_km,
+                              overshot=passed_target(along_km))
 
     def _make_target(self, start: Start) -> FixedTarget:
         bearing = math.radians(self.config.initial.heading_deg)

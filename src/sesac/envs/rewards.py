@@ -30,13 +30,30 @@ def los_reward(los_pitch_rad: float, pitch_rad: float, los_heading_rad: float, h
     return LOS_WEIGHT * math.exp(-0.5 * dp * dp) + LOS_WEIGHT * math.exp(-0.5 * dh * dh)
 
 
-def failure_reason(altitude_km: float, aa_rad: float, floor_km: float) -> str:
-    """"ground" below the altitude floor, "overshoot" when AA > 90°, else ""."""
+def failure_reason(altitude_km: float, aa_rad: float, floor_km: float, overshot: bool | None = None) -> str:
+    """"ground" below the altitude floor, "overshoot" when AA > 90° (or, where ``overshot`` is
+    given, when it is True: another reading of the overshoot), else ""."""
     if altitude_km < floor_km:
         return "ground"
-    if aa_rad > OVERSHOOT_AA_RAD:
+    if (aa_rad > OVERSHOOT_AA_RAD) if overshot is None else overshot:
         return "overshoot"
     return ""
+
+
+PAM_OVERSHOOTS = ("aa", "passed")
+"""Readings of PAM's failure "AA > 90°" (the paper: "overtaking the target"): "aa", the agent's
+velocity points away from the target (our AA of a fixed target, the default); "passed", the agent
+has flown past the target (:func:`passed_target`)."""
+
+
+def passed_target(along_track_km: float) -> bool:
+    """PAM's "passed" overshoot: the agent lies beyond the vertical plane through the target that is
+    square to the approach (the horizontal line from the start to the target), that is, its
+    along-track distance to the target (target minus agent, along that line) is negative.
+
+    It is AA > 90° with AA measured at the target, from a tail that points back along the
+    approach to the line from the target to the agent."""
+    return along_track_km < 0.0
 
 
 def pam_success(closest_distance_km: float, criterion: PamCriterion) -> bool:
@@ -54,7 +71,7 @@ PAM_RELABEL_FIELDS = ("previous_distance_km", "distance_km", "closest_km", "fail
 """What a PAM step records so that its success can be judged again under another radius
 (``info["relabel"]``, in this order): the distance before and after the step, the closest
 approach along it (infinite for a diverged step), and 1.0 when the step fails (ground,
-overshoot or divergence) unless it is a success."""
+overshoot as the environment's ``overshoot`` reads it, or divergence) unless it is a success."""
 
 
 def pam_relabel(record, radius_km, xp=np):
@@ -75,22 +92,27 @@ def pam_relabel(record, radius_km, xp=np):
 
 MTCM_RELABEL_FIELDS = ("distance_reward", "los_reward", "distance_km", "aa_rad", "hca_rad", "fails")
 """What an MTCM step records (``info["relabel"]``, in this order): its distance and line-of-sight
-rewards, D, AA and HCA after the step (D infinite for a diverged step), and 1.0 when it fails
-unless it is a success. The in-cone streak is rebuilt from the last ``hold_steps`` records."""
+rewards, D, AA (as the environment's ``aspect_angle`` reads it) and HCA after the step (D
+infinite for a diverged step), and 1.0 when it fails unless it is a success. The in-cone streak
+is rebuilt from the last ``hold_steps`` records."""
 
 
-def mtcm_relabel(history, valid, distance_km, angle_rad, xp=np):
+def mtcm_relabel(history, valid, distance_km, angle_rad, xp=np, success_ends=True):
     """(reward, terminated) of MTCM steps under the cone (``distance_km``, ``angle_rad``).
 
     ``history[..., j, k]``: field k of :data:`MTCM_RELABEL_FIELDS` of the step and the
     ``hold_steps − 1`` steps before it, oldest first; ``valid[..., j]`` is False where such a step
     lies before the episode's start. As the environment: +100 for a step in the cone, success
     (the episode's end) once the last ``hold_steps`` steps are all in it, −100 and the end for a
-    failing step that is not a success.
+    failing step that is not a success. With ``success_ends=False`` (the environment's option) a
+    success ends nothing and spares no failure: only a failing step ends the episode.
     """
     inside = (history[..., 2] < distance_km) & (history[..., 3] < angle_rad) & (history[..., 4] < angle_rad) & valid
     now = history[..., -1, :]
-    success = xp.all(inside, axis=-1)
-    fail = (now[..., 5] > 0.5) & ~success
+    if success_ends:
+        success = xp.all(inside, axis=-1)
+        fail = (now[..., 5] > 0.5) & ~success
+    else:
+        fail = now[..., 5] > 0.5
     reward = now[..., 0] + now[..., 1] + xp.where(inside[..., -1], MTCM_CONE_REWARD, 0.0) + xp.where(fail, FAILURE_REWARD, 0.0)
-    return reward, success | fail
+    return reward, (success | fail) if success_ends else fail

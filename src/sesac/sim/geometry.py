@@ -12,7 +12,9 @@ Definitions (the paper's Table 1 and Figure 4, settled in SPEC §3):
 - ``H``: heading angle to the target, the azimuth of the line of sight, in (−π, π].
 - ``AA`` (moving target): the angle between the target's tail direction (minus its velocity) and
   the line from the target to the agent; 0 when the agent sits straight behind the target, π when
-  it sits straight ahead of it. A 3D angle in [0, π].
+  it sits straight ahead of it. A 3D angle in [0, π]; with ``horizontal_aa`` (an option, not our
+  default) the angle between the two directions' horizontal parts, 0 when the agent is right
+  above or below the target (no horizontal line).
 - ``AA`` (fixed target, PAM): the angle between the agent's velocity and the line of sight to the
   target; AA > 90° means the target is behind the agent (it has overshot).
 - ``HCA`` (moving target): the absolute difference of the agent's heading and the target's course,
@@ -74,8 +76,11 @@ def relative_geometry(
     agent_heading_rad: float,
     target_enu_m: Vec3,
     target_velocity_enu: Vec3 | None,
+    horizontal_aa: bool = False,
 ) -> RelativeGeometry:
-    """Relative geometry of the agent to a target; ``target_velocity_enu=None`` for a fixed target."""
+    """Relative geometry of the agent to a target; ``target_velocity_enu=None`` for a fixed target.
+
+    ``horizontal_aa``: a moving target's AA in the horizontal plane (2D) instead of in 3D."""
     dx = target_enu_m[0] - agent_enu_m[0]
     dy = target_enu_m[1] - agent_enu_m[1]
     dz = target_enu_m[2] - agent_enu_m[2]
@@ -87,8 +92,11 @@ def relative_geometry(
         aa = angle_between(agent_velocity_enu, (dx, dy, dz))
         hca = abs(wrap_angle(agent_heading_rad - los_heading))
     else:
-        tail = (-target_velocity_enu[0], -target_velocity_enu[1], -target_velocity_enu[2])
-        aa = angle_between(tail, (-dx, -dy, -dz))
+        if horizontal_aa:
+            aa = angle_between((-target_velocity_enu[0], -target_velocity_enu[1], 0.0), (-dx, -dy, 0.0))
+        else:
+            tail = (-target_velocity_enu[0], -target_velocity_enu[1], -target_velocity_enu[2])
+            aa = angle_between(tail, (-dx, -dy, -dz))
         hca = abs(wrap_angle(agent_heading_rad - course_rad(target_velocity_enu)))
     return RelativeGeometry(
         dx / 1000.0,
