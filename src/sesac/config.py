@@ -201,6 +201,12 @@ class AgentConfig:
     """Discount (not in the paper)."""
     success_score: float = SUCCESS_SCORE
     """R_s: an episode with score >= R_s counts as a success for the algorithms (Table 4)."""
+    reward_scale: float = 1.0
+    """Multiplies every reward the learner trains on (not the paper: 1). The score, R_s, the
+    curriculum and episodes.csv stay in the environment's units (sesac.agents.reward_scale)."""
+    shaping_scale: float = 1.0
+    """Further multiplies the per-step shaping terms (distance, line of sight) against the
+    success, cone and failure rewards (not the paper: 1)."""
     network: NetworkConfig = field(default_factory=NetworkConfig)
     """Network sizes."""
     sac: SACConfig = field(default_factory=SACConfig)

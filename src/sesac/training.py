@@ -38,6 +38,7 @@ import numpy as np
 from sesac import run_folder
 from sesac.agents import make_learner
 from sesac.agents.networks import to_env_action
+from sesac.agents.reward_scale import RewardScale
 from sesac.config import TrainConfig
 from sesac.curriculum import Schedule, StepwiseCurriculum
 from sesac.metrics import summarize
@@ -285,6 +286,8 @@ def _run_episode(env, learner, curriculum: StepwiseCurriculum, cfg: TrainConfig,
     episodes.csv row (less wall time)."""
     level, criterion, final_goal = curriculum.level, curriculum.criterion, curriculum.is_final
     learner.set_criterion(criterion)
+    # What the learner trains on; the score below stays the environment's (the paper's units).
+    to_learner = RewardScale(learner.cfg.reward_scale, learner.cfg.shaping_scale)
 
     def act(obs, info):
         action = learner.act(obs)
@@ -293,7 +296,8 @@ def _run_episode(env, learner, curriculum: StepwiseCurriculum, cfg: TrainConfig,
         return action
 
     def observe(action, reward, terminated, truncated, next_obs, info):
-        learner.observe(action, float(reward), bool(terminated), bool(truncated), next_obs, info.get("relabel"))
+        learner.observe(action, to_learner.of_step(float(reward), info), bool(terminated), bool(truncated), next_obs,
+                        info.get("relabel"))
 
     episode = rollout(
         env, act, seed=episode_seed(cfg.seed, ep), options={"criterion": criterion},

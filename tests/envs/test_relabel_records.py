@@ -46,3 +46,28 @@ def test_records_judged_under_the_flown_criterion_give_the_env_reward(mission, c
             break
     assert info["is_success"]  # the scripted pilot succeeds, so the success branch was checked too
     env.close()
+
+
+@pytest.mark.parametrize(("mission", "options"), [("pam", {}), ("mtcm", {}), ("mtcm", {"success_ends": False})])
+def test_records_judged_in_the_learners_scale_give_the_scaled_env_reward(mission, options):
+    from sesac.agents.reward_scale import RewardScale
+
+    scale = RewardScale(0.01, 20.0)
+    env = sesac.envs.make(mission, **options)
+    criterion = env.unwrapped.criterion
+    relabeler = for_mission(mission, 5, options.get("success_ends", True), scale)
+    crit = relabeler.criterion_vector(criterion).astype(np.float64)
+    pilot = PursuitPilot(mission)
+    obs, info = env.reset(seed=0)
+    records, steps = [], 0
+    while True:
+        obs, reward, terminated, truncated, info = env.step(pilot.act(obs, info))
+        records.append(info["relabel"])
+        history, valid = relabeler.gather(np.asarray(records, np.float64), np.arange(len(records)), np.array([steps]))
+        r, t = relabeler.judge(history, valid, crit, scaled=True)
+        assert float(r[0]) == pytest.approx(scale.of_step(reward, info), abs=1e-8) and bool(t[0]) == terminated, steps
+        steps += 1
+        if terminated or truncated:
+            break
+    assert info["is_success"]
+    env.close()

@@ -5,7 +5,9 @@ so after a curriculum level-up a 2 km PAM approach still says +500 and "episode 
 relabeling learner stores, per step, what the mission's rules need (``info["relabel"]``) and
 recomputes reward and termination when it samples, with the environment's own rules
 (:func:`sesac.envs.rewards.pam_relabel`, :func:`~sesac.envs.rewards.mtcm_relabel`). MTCM's
-success is a streak, so a step is judged with the ``hold_steps − 1`` steps before it.
+success is a streak, so a step is judged with the ``hold_steps − 1`` steps before it. A batch's
+rewards come out scaled as the learner's :class:`~sesac.agents.reward_scale.RewardScale` says, as
+the rewards it stores without relabeling; an episode's score, compared with R_s, does not.
 
 Everything here works on numpy arrays and, with ``xp=jax.numpy``, inside the jitted update.
 """
@@ -17,18 +19,21 @@ from typing import NamedTuple
 
 import numpy as np
 
+from sesac.agents.reward_scale import RewardScale
 from sesac.envs.criteria import MtcmCriterion
 from sesac.envs.rewards import MTCM_RELABEL_FIELDS, PAM_RELABEL_FIELDS, mtcm_relabel, pam_relabel
 
 
 class Relabeler(NamedTuple):
     """How one mission's steps are judged again: its record fields, how many steps a judgement
-    reads, and whether a success ends the episode (MTCM's ``success_ends`` option)."""
+    reads, whether a success ends the episode (MTCM's ``success_ends`` option), and the learner's
+    reward scale (what a batch's rewards are judged in)."""
 
     mission: str
     fields: tuple[str, ...]
     history: int
     success_ends: bool = True
+    reward: RewardScale = RewardScale()
 
     def criterion_vector(self, criterion) -> np.ndarray:
         """The criterion as the float32 vector :meth:`judge` reads (PAM: radius; MTCM: distance, angle)."""
@@ -38,12 +43,14 @@ class Relabeler(NamedTuple):
             raise ValueError(f"the relabeler reads {self.history} steps, the criterion needs {criterion.hold_steps}")
         return np.array([criterion.distance_km, math.radians(criterion.angle_deg)], np.float32)
 
-    def judge(self, history, valid, criterion, xp=np):
+    def judge(self, history, valid, criterion, xp=np, scaled=False):
         """(reward, terminated) of steps from their records: ``history[..., j, :]`` the step and
-        those before it (oldest first), ``valid[..., j]`` whether each lies in the episode."""
+        those before it (oldest first), ``valid[..., j]`` whether each lies in the episode. The
+        rewards are the environment's, or with ``scaled`` the learner's (:attr:`reward`)."""
+        scale, shaping = (self.reward.scale, self.reward.shaping) if scaled else (1.0, 1.0)
         if self.mission == "pam":
-            return pam_relabel(history[..., -1, :], criterion[0], xp)
-        return mtcm_relabel(history, valid, criterion[0], criterion[1], xp, self.success_ends)
+            return pam_relabel(history[..., -1, :], criterion[0], xp, scale, shaping)
+        return mtcm_relabel(history, valid, criterion[0], criterion[1], xp, self.success_ends, scale, shaping)
 
     def gather(self, records, pos, slots, xp=np):
         """(history, valid) of the transitions at ``slots`` of a buffer's ring (records per slot,
@@ -55,7 +62,7 @@ class Relabeler(NamedTuple):
 
     def episode_score(self, records: np.ndarray, criterion: np.ndarray) -> float:
         """The score of a stored episode (its steps' records in order) judged under ``criterion``,
-        up to and including its first terminal step."""
+        up to and including its first terminal step, in the environment's units (R_s's)."""
         n = len(records)
         offsets = np.arange(-self.history + 1, 1)
         index = np.arange(n)[:, None] + offsets
@@ -65,16 +72,18 @@ class Relabeler(NamedTuple):
         return float(rewards[: end + 1].sum())
 
 
-def for_mission(mission: str, hold_steps: int = MtcmCriterion.hold_steps, success_ends: bool = True) -> Relabeler:
+def for_mission(mission: str, hold_steps: int = MtcmCriterion.hold_steps, success_ends: bool = True,
+                reward: RewardScale = RewardScale()) -> Relabeler:
     """The relabeler of ``mission`` ("pam" or "mtcm"; MTCM's streak of ``hold_steps``, and whether
-    its success ends the episode, as the environment's ``success_ends``; PAM's always does).
+    its success ends the episode, as the environment's ``success_ends``; PAM's always does), its
+    batches' rewards scaled as ``reward`` says.
 
     The records suffice under every environment option: each step's failure is recorded as the
     environment's overshoot and AA readings judged it, and neither depends on the criterion."""
     if mission == "pam":
         if not success_ends:
             raise ValueError("PAM's success always ends the episode (success_ends=False is MTCM's option)")
-        return Relabeler("pam", PAM_RELABEL_FIELDS, 1)
+        return Relabeler("pam", PAM_RELABEL_FIELDS, 1, True, reward)
     if mission == "mtcm":
-        return Relabeler("mtcm", MTCM_RELABEL_FIELDS, int(hold_steps), bool(success_ends))
+        return Relabeler("mtcm", MTCM_RELABEL_FIELDS, int(hold_steps), bool(success_ends), reward)
     raise ValueError(f"no relabeling for mission {mission!r}")

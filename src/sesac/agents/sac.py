@@ -32,6 +32,7 @@ from sesac.agents.checkpointing import core_checkpoint, core_restore
 from sesac.agents.cool_down import CoolDownAlpha
 from sesac.agents.networks import Actor, TwinCritic, make_actor, tanh_gaussian_sample
 from sesac.agents.relabel import Relabeler, for_mission
+from sesac.agents.reward_scale import RewardScale
 from sesac.config import AgentConfig, NetworkConfig, SACConfig
 
 
@@ -206,7 +207,8 @@ def _update_and_split(state: SACState, batch: Transitions, key: jax.Array, metri
 
 def gather_batch(parts, window: int, relabeler: Relabeler | None, criterion, xp=np) -> Transitions:
     """One batch from ``parts``, (buffer arrays, slots) pairs in order (positive ones first),
-    its rewards and terminations judged under ``criterion`` when ``relabeler`` is given.
+    its rewards (in the learner's scale) and terminations judged under ``criterion`` when
+    ``relabeler`` is given.
 
     ``xp`` is ``numpy`` (a single step's batch) or ``jax.numpy`` (inside :func:`_update_loop`).
     """
@@ -215,7 +217,7 @@ def gather_batch(parts, window: int, relabeler: Relabeler | None, criterion, xp=
         batch = gather_transitions(arrays, slots, window, xp)
         if relabeler is not None:
             history, valid = relabeler.gather(arrays.relabel, arrays.pos, slots, xp)
-            rewards, terminated = relabeler.judge(history, valid, criterion, xp)
+            rewards, terminated = relabeler.judge(history, valid, criterion, xp, scaled=True)
             batch = batch._replace(rewards=rewards.astype(xp.float32), terminations=terminated.astype(xp.float32))
         batches.append(batch)
     return batches[0] if len(batches) == 1 else Transitions(*(xp.concatenate(x) for x in zip(*batches)))
@@ -293,7 +295,8 @@ class SACLearner:
         self.state = init_state(self.nets, init_key, tuple(obs_shape), sac_cfg.init_alpha)
         self.rng = np.random.default_rng(np.random.SeedSequence([seed, 0x5AC]))
         window, frame_dim = obs_shape
-        self.relabeler = (for_mission(mission, agent_cfg.curriculum.mtcm.hold_steps, success_ends)
+        reward = RewardScale(agent_cfg.reward_scale, agent_cfg.shaping_scale)
+        self.relabeler = (for_mission(mission, agent_cfg.curriculum.mtcm.hold_steps, success_ends, reward)
                           if sac_cfg.relabel else None)
         shape = dict(window=window, frame_dim=frame_dim, action_dim=action_dim,
                      relabel_dim=len(self.relabeler.fields) if self.relabeler else 0)
@@ -344,7 +347,9 @@ class SACLearner:
                 relabel=None) -> None:
         """Store one step (Algorithm 1 lines 11-12) and, in step mode, take a gradient step.
 
-        ``relabel``: the step's ``info["relabel"]`` record, which a relabeling learner needs."""
+        ``reward``: in the learner's scale (the training loop applies ``AgentConfig.reward_scale``
+        and ``shaping_scale``). ``relabel``: the step's ``info["relabel"]`` record, which a
+        relabeling learner needs."""
         if self.relabeler is None:
             relabel = None
         self.replay.add(action, reward, terminated, next_obs[-1], relabel)

@@ -13,6 +13,11 @@ PAM_SUCCESS_REWARD = 500.0
 MTCM_CONE_REWARD = 100.0
 FAILURE_REWARD = -100.0
 
+SHAPING_TERMS = ("distance", "los")
+"""The per-step shaping terms (the paper's "timestep rewards"); the others (PAM's ``success``,
+MTCM's ``cone``, ``failure``) are the mission's own rewards. A learner's
+:class:`~sesac.agents.reward_scale.RewardScale` may weight the two groups apart."""
+
 LOS_WEIGHT = 0.3
 LOS_SIGMA_RAD = math.radians(3.0)
 OVERSHOOT_AA_RAD = math.radians(90.0)
@@ -74,19 +79,25 @@ approach along it (infinite for a diverged step), and 1.0 when the step fails (g
 overshoot as the environment's ``overshoot`` reads it, or divergence) unless it is a success."""
 
 
-def pam_relabel(record, radius_km, xp=np):
+def pam_relabel(record, radius_km, xp=np, scale=1.0, shaping_scale=1.0):
     """(reward, terminated) of PAM steps under the radius ``radius_km``, from their records.
 
     ``record[..., k]`` is field k of :data:`PAM_RELABEL_FIELDS`; ``xp`` is ``numpy`` or
     ``jax.numpy``. The same rule as the
     environment: a success (closest approach inside the sphere) earns +500 and the distance up to
     the closest approach and ends the episode; otherwise the distance reward, and −100 with the
-    end of the episode if the step fails.
+    end of the episode if the step fails. ``scale`` and ``shaping_scale`` give the reward as a
+    learner's :class:`~sesac.agents.reward_scale.RewardScale` sees it.
     """
     prev, dist, closest, fails = (record[..., k] for k in range(4))
     success = closest < radius_km
     fail = (fails > 0.5) & ~success
-    reward = xp.where(success, prev - closest + PAM_SUCCESS_REWARD, prev - dist + xp.where(fail, FAILURE_REWARD, 0.0))
+    if scale == 1.0 and shaping_scale == 1.0:
+        reward = xp.where(success, prev - closest + PAM_SUCCESS_REWARD, prev - dist + xp.where(fail, FAILURE_REWARD, 0.0))
+    else:
+        shaping = xp.where(success, prev - closest, prev - dist)
+        other = xp.where(success, PAM_SUCCESS_REWARD, xp.where(fail, FAILURE_REWARD, 0.0))
+        reward = scale * (shaping_scale * shaping + other)
     return reward, success | fail
 
 
@@ -97,7 +108,7 @@ infinite for a diverged step), and 1.0 when it fails unless it is a success. The
 is rebuilt from the last ``hold_steps`` records."""
 
 
-def mtcm_relabel(history, valid, distance_km, angle_rad, xp=np, success_ends=True):
+def mtcm_relabel(history, valid, distance_km, angle_rad, xp=np, success_ends=True, scale=1.0, shaping_scale=1.0):
     """(reward, terminated) of MTCM steps under the cone (``distance_km``, ``angle_rad``).
 
     ``history[..., j, k]``: field k of :data:`MTCM_RELABEL_FIELDS` of the step and the
@@ -105,7 +116,8 @@ def mtcm_relabel(history, valid, distance_km, angle_rad, xp=np, success_ends=Tru
     lies before the episode's start. As the environment: +100 for a step in the cone, success
     (the episode's end) once the last ``hold_steps`` steps are all in it, −100 and the end for a
     failing step that is not a success. With ``success_ends=False`` (the environment's option) a
-    success ends nothing and spares no failure: only a failing step ends the episode.
+    success ends nothing and spares no failure: only a failing step ends the episode. ``scale``
+    and ``shaping_scale``: as :func:`pam_relabel`'s.
     """
     inside = (history[..., 2] < distance_km) & (history[..., 3] < angle_rad) & (history[..., 4] < angle_rad) & valid
     now = history[..., -1, :]
@@ -114,5 +126,9 @@ def mtcm_relabel(history, valid, distance_km, angle_rad, xp=np, success_ends=Tru
         fail = (now[..., 5] > 0.5) & ~success
     else:
         fail = now[..., 5] > 0.5
-    reward = now[..., 0] + now[..., 1] + xp.where(inside[..., -1], MTCM_CONE_REWARD, 0.0) + xp.where(fail, FAILURE_REWARD, 0.0)
+    cone = xp.where(inside[..., -1], MTCM_CONE_REWARD, 0.0)
+    if scale == 1.0 and shaping_scale == 1.0:
+        reward = now[..., 0] + now[..., 1] + cone + xp.where(fail, FAILURE_REWARD, 0.0)
+    else:
+        reward = scale * (shaping_scale * (now[..., 0] + now[..., 1]) + (cone + xp.where(fail, FAILURE_REWARD, 0.0)))
     return reward, (success | fail) if success_ends else fail
