@@ -82,3 +82,28 @@ def test_curriculum_window_override():
     assert TrainConfig(method="sesac").agent.curriculum.pam.window is None  # the paper: N in a row
     with pytest.raises(ValueError, match=r"at least the curriculum's N \(10\)"):
         TrainConfig(mission="mtcm", method="sesac", curriculum_window=9)
+
+
+def test_mdp_options_reach_the_agent_and_the_env():
+    cfg = tyro.cli(TrainConfig, args=["--mission", "mtcm", "--reward-scale", "0.1", "--shaping-scale", "10",
+                                      "--angle-encoding", "sincos", "--mtcm-aspect-angle", "2d",
+                                      "--no-mtcm-success-ends", "--max-time-s", "300"])
+    assert (cfg.agent.reward_scale, cfg.agent.shaping_scale) == (0.1, 10.0)
+    assert cfg.env_settings == dict(agent_hz=5, sim_hz=120, aircraft="f16", starts="nominal", wind="none",
+                                    angle_encoding="sincos", aspect_angle="2d", success_ends=False, max_time_s=300.0)
+    pam = tyro.cli(TrainConfig, args=["--mission", "pam", "--pam-overshoot", "passed", "--method", "ppo",
+                                      "--reward-scale", "2"])
+    assert pam.env_settings["overshoot"] == "passed" and "max_time_s" not in pam.env_settings
+    assert pam.agent.reward_scale == 2.0 and pam.agent.shaping_scale == 1.0  # PPO's learner too
+    # The defaults: the paper's rewards, our readings, the missions' time limits.
+    default = TrainConfig()
+    assert (default.agent.reward_scale, default.agent.shaping_scale) == (1.0, 1.0)
+    assert default.env_settings == dict(agent_hz=5, sim_hz=120, aircraft="f16", starts="nominal", wind="none",
+                                        angle_encoding="raw", overshoot="aa")
+
+
+def test_a_long_time_limit_must_fit_the_buffers():
+    assert TrainConfig(max_time_s=19_999.8).max_time_s == 19_999.8  # 99,999 steps + 1 slot = 1e5
+    with pytest.raises(ValueError, match="--max-time-s must be at most 19999.8 s at 5 Hz"):
+        TrainConfig(max_time_s=20_000.0)
+    assert TrainConfig(method="ppo", max_time_s=20_000.0).max_time_s == 20_000.0  # PPO keeps no buffer

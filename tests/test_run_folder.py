@@ -66,3 +66,49 @@ def test_a_config_yaml_without_the_critic_layer_norm_reads_as_made_without_it(tm
     assert check_config(cfg.out, cfg) == saved
     with pytest.raises(ConfigMismatchError, match="critic_layer_norm"):
         check_config(cfg.out, TrainConfig(method="sesac-plus", episodes=3, critic_layer_norm=True, out=cfg.out))
+
+
+MDP_OPTIONS = dict(angle_encoding="sincos", mtcm_aspect_angle="2d", mtcm_success_ends=False, max_time_s=240.0,
+                   reward_scale=0.1, shaping_scale=10.0)
+
+
+def test_a_config_yaml_without_the_mdp_options_reads_as_made_without_them(tmp_path):
+    cfg = TrainConfig(mission="mtcm", method="sesac-plus", episodes=3, out=tmp_path / "run")
+    cfg.out.mkdir()
+    write_config(cfg.out, cfg)
+    saved = yaml.safe_load((cfg.out / "config.yaml").read_text())
+    top = ("angle_encoding", "pam_overshoot", "mtcm_aspect_angle", "mtcm_success_ends", "max_time_s", "reward_scale",
+           "shaping_scale")
+    assert [saved[k] for k in top] == ["raw", "aa", "3d", True, None, None, None]
+    assert (saved["agent"]["reward_scale"], saved["agent"]["shaping_scale"]) == (1.0, 1.0)
+    # As every run before the options wrote it.
+    old = {k: v for k, v in saved.items() if k not in top}
+    old["agent"] = {k: v for k, v in saved["agent"].items() if k not in ("reward_scale", "shaping_scale")}
+    (cfg.out / "config.yaml").write_text(yaml.safe_dump(old, sort_keys=False))
+    assert read_config(cfg.out) == saved
+    assert check_config(cfg.out, cfg) == saved and load_train_config(cfg.out) == cfg
+    for name, value in MDP_OPTIONS.items():
+        with pytest.raises(ConfigMismatchError, match=name):
+            check_config(cfg.out, TrainConfig(mission="mtcm", method="sesac-plus", episodes=3, out=cfg.out, **{name: value}))
+
+
+def test_the_mdp_options_are_recorded_and_the_run_resumes_with_them(tmp_path):
+    from sesac.rollout import make_env
+
+    cfg = TrainConfig(mission="mtcm", method="sesac", episodes=3, out=tmp_path / "run", **MDP_OPTIONS)
+    cfg.out.mkdir()
+    write_config(cfg.out, cfg)
+    loaded = load_train_config(cfg.out)
+    assert loaded == cfg and check_config(cfg.out, loaded)
+    assert (loaded.agent.reward_scale, loaded.agent.shaping_scale) == (0.1, 10.0)
+    env = make_env(loaded)  # what `sesac evaluate` flies the run's policy in
+    config = env.unwrapped.config
+    assert env.observation_space.shape == (15, 21)
+    assert (config.angle_encoding, config.aspect_angle, config.success_ends, config.max_time_s) == ("sincos", "2d", False, 240.0)
+    env.close()
+    pam = TrainConfig(mission="pam", episodes=3, out=tmp_path / "pam", pam_overshoot="passed", max_time_s=600.0)
+    pam.out.mkdir()
+    write_config(pam.out, pam)
+    env = make_env(load_train_config(pam.out))
+    assert (env.unwrapped.config.overshoot, env.unwrapped.config.max_time_s) == ("passed", 600.0)
+    env.close()

@@ -66,7 +66,7 @@ class _CrashAt(ToyReachEnv):
 @pytest.mark.parametrize(
     ("method", "update_schedule", "extra"),
     [("sesac", "episode", {}), ("sac", "step", {}), ("ppo", "episode", {}), ("sesac", "episode", {"relabel": True}),
-     ("sesac-plus", "episode", {})],
+     ("sesac-plus", "episode", {}), ("sesac-plus", "episode", {"reward_scale": 0.1, "shaping_scale": 5.0})],
 )
 def test_resume_equals_uninterrupted(tmp_path, method, update_schedule, extra):
     full = cfg_for(tmp_path, "full", method=method, update_schedule=update_schedule, **extra)
@@ -427,3 +427,26 @@ def test_the_criterion_in_force_reaches_the_env_through_its_reset_options(tmp_pa
     evaluated = _RecordsResets()
     evaluate(cfg.out, episodes=2, env=evaluated)
     assert [o["criterion"].radius_km for o in evaluated.options] == [0.1, 0.1]  # the final goal
+
+
+@pytest.mark.parametrize("method", ["sac-p", "ppo"])
+def test_the_learner_trains_on_scaled_rewards_and_the_log_keeps_the_envs(tmp_path, method):
+    # No gradient step (learning_starts beyond the run), so both runs act alike and differ only in
+    # what the learner stores.
+    kw = dict(method=method, episodes=4, learning_starts=10_000, ppo_n_steps=10_000)
+    train(cfg_for(tmp_path, "paper", **kw), env=toy())
+    train(cfg_for(tmp_path, "scaled", reward_scale=0.5, shaping_scale=4.0, **kw), env=toy())
+    assert rows(tmp_path / "paper") == rows(tmp_path / "scaled")  # scores, successes, curriculum
+    arrays, _ = run_folder.load_checkpoint(tmp_path / "scaled" / run_folder.CHECKPOINT_FILE)
+    paper, _ = run_folder.load_checkpoint(tmp_path / "paper" / run_folder.CHECKPOINT_FILE)
+    if method == "ppo":
+        stored, env_rewards = arrays["rollout/reward"], paper["rollout/reward"]
+        assert len(stored) > 0
+    else:
+        valid = paper["replay/valid"]
+        stored, env_rewards = arrays["replay/rewards"][valid], paper["replay/rewards"][valid]
+    # The toy env's terms: a distance reward (shaping, |d| < 5) and +500 or -100 at the end;
+    # the learner's reward is 0.5 * (4 * d + terminal).
+    terminal = np.round(env_rewards, -2)
+    assert np.count_nonzero(terminal) >= 1 and np.count_nonzero(terminal == 0) >= 10
+    assert np.allclose(stored, 0.5 * (4.0 * (env_rewards - terminal) + terminal), rtol=1e-5, atol=1e-6)

@@ -259,6 +259,9 @@ def to_dict(cfg) -> dict:
 UpdateSchedule = Literal["episode", "step"]
 Starts = Literal["nominal", "randomized"]
 Wind = Literal["none", "light", "moderate"]
+AngleEncoding = Literal["raw", "sincos"]
+PamOvershoot = Literal["aa", "passed"]
+AspectAngle = Literal["3d", "2d"]
 
 
 @dataclass(frozen=True)
@@ -299,6 +302,21 @@ class TrainConfig:
     (altitude 20-30 kft, 260-340 kt, +-20 deg off the target's bearing, ...; sesac.envs.start_ranges)."""
     wind: Wind = "none"
     """Weather of every episode: calm, light (up to 15 kt, light turbulence) or moderate (10-30 kt)."""
+    # MDP readings the paper leaves open (docs/DESIGN.md, "MDP options"); the defaults are ours.
+    angle_encoding: AngleEncoding = "raw"
+    """The observation's angles that wrap at +-pi (roll, heading, line-of-sight azimuth): raw (the
+    paper's 18 features) or sincos (each as its sine and cosine: 21 features; a variant)."""
+    pam_overshoot: PamOvershoot = "aa"
+    """PAM's failure "AA > 90 deg": aa, the velocity points away from the target (ours), or passed,
+    the aircraft has flown past the target's plane, square to the approach (a reading; PAM only)."""
+    mtcm_aspect_angle: AspectAngle = "3d"
+    """MTCM's AA, in the observation, the cone and the overshoot: the 3D angle (ours) or the angle
+    of the horizontal projections (2d; a reading; MTCM only)."""
+    mtcm_success_ends: bool = True
+    """MTCM's success (5 cone steps in a row) ends the episode (ours); off, the episode goes on to
+    the time limit or a failure, every cone step still paying +100 (a reading; MTCM only)."""
+    max_time_s: float | None = None
+    """Time limit of an episode [s]; None: the mission's (PAM 120, MTCM 180)."""
     # Method-specific overrides; None keeps the preset's value.
     positive_ratio: float | None = None
     """Override: share of a batch from the positive buffer."""
@@ -314,6 +332,11 @@ class TrainConfig:
     """Override: Polyak factor (SAC)."""
     success_score: float | None = None
     """Override: R_s."""
+    reward_scale: float | None = None
+    """Override: multiply every reward the learner trains on (a variant; the score stays the paper's)."""
+    shaping_scale: float | None = None
+    """Override: multiply the shaping rewards (distance, LOS) the learner trains on, against the
+    success, cone and failure rewards (a variant; the score stays the paper's)."""
     cool_down_threshold: int | None = None
     """Override: N_s."""
     alpha_cool: float | None = None
@@ -355,7 +378,8 @@ class TrainConfig:
             )
             if getattr(self, k) is not None
         }
-        top = {k: getattr(self, k) for k in ("gamma", "success_score") if getattr(self, k) is not None}
+        top = {k: getattr(self, k) for k in ("gamma", "success_score", "reward_scale", "shaping_scale")
+               if getattr(self, k) is not None}
         net = {}
         if self.encoder_channels is not None:
             net["encoder_channels"] = self.encoder_channels
@@ -394,6 +418,9 @@ class TrainConfig:
             ("--batch-size", self.batch_size, lambda x: x >= 1, "at least 1"),
             ("--tau", self.tau, lambda x: 0.0 < x <= 1.0, "in (0, 1]"),
             ("--success-score", self.success_score, finite, "a finite number"),
+            ("--reward-scale", self.reward_scale, lambda x: x > 0.0 and finite(x), "a positive number"),
+            ("--shaping-scale", self.shaping_scale, lambda x: x >= 0.0 and finite(x), "a number at least 0"),
+            ("--max-time-s", self.max_time_s, lambda x: x > 0.0 and finite(x), "a positive number of seconds"),
             ("--cool-down-threshold", self.cool_down_threshold, lambda x: x >= 1, "at least 1"),
             # alpha is kept as log(alpha): the cool-down value must be positive.
             ("--alpha-cool", self.alpha_cool, lambda x: x > 0.0 and finite(x), "a positive number"),
@@ -406,7 +433,34 @@ class TrainConfig:
             require(self.method != "ppo", "--relabel", self.method, "used with a SAC-family method (PPO keeps no buffer)")
         if self.critic_layer_norm:
             require(self.method != "ppo", "--critic-layer-norm", self.method, "used with a SAC-family method (PPO has no Q critic)")
+        # A mission's reading given for the other mission would do nothing: say so.
+        require(self.mission == "pam" or self.pam_overshoot == "aa", "--pam-overshoot", self.pam_overshoot,
+                "aa with --mission mtcm (it reads PAM's failure)")
+        require(self.mission == "mtcm" or self.mtcm_aspect_angle == "3d", "--mtcm-aspect-angle", self.mtcm_aspect_angle,
+                "3d with --mission pam (PAM's AA is the velocity against the line of sight)")
+        require(self.mission == "mtcm" or self.mtcm_success_ends, "--mtcm-success-ends", self.mtcm_success_ends,
+                "True with --mission pam (PAM's success always ends the episode)")
+        if self.max_time_s is not None and preset(self.method).algorithm == "sac":
+            # An episode of T steps takes T + 1 buffer slots; a longer one would stop the run midway.
+            slots = int(round(self.max_time_s * self.agent_hz)) + 1
+            sac = self.agent.sac
+            room = min(sac.replay_capacity, sac.positive_capacity)
+            require(slots <= room, "--max-time-s", self.max_time_s,
+                    f"at most {(room - 1) / self.agent_hz:g} s at {self.agent_hz} Hz (an episode must fit the {room}-slot buffers)")
         self.agent.curriculum.for_mission(self.mission)
+
+    @property
+    def env_settings(self) -> dict[str, object]:
+        """The settings of this run's environment, as ``sesac.envs.make(mission, **settings)`` takes them."""
+        settings: dict[str, object] = dict(agent_hz=self.agent_hz, sim_hz=self.sim_hz, aircraft=self.aircraft,
+                                           starts=self.starts, wind=self.wind, angle_encoding=self.angle_encoding)
+        if self.mission == "pam":
+            settings["overshoot"] = self.pam_overshoot
+        else:
+            settings.update(aspect_angle=self.mtcm_aspect_angle, success_ends=self.mtcm_success_ends)
+        if self.max_time_s is not None:
+            settings["max_time_s"] = self.max_time_s
+        return settings
 
     def validate(self) -> None:
         """Checks that need the file system or the JSBSim data; ``sesac train`` runs them first."""

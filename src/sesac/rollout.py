@@ -149,8 +149,8 @@ def episode_seed(seed: int, episode: int) -> int:
 
 
 def make_env(cfg):
-    """The environment of a run's :class:`~sesac.config.TrainConfig`: its mission and simulation settings."""
+    """The environment of a run's :class:`~sesac.config.TrainConfig`: its mission, simulation
+    settings and MDP options (``cfg.env_settings``)."""
     import sesac.envs
 
-    return sesac.envs.make(cfg.mission, agent_hz=cfg.agent_hz, sim_hz=cfg.sim_hz, aircraft=cfg.aircraft,
-                           starts=cfg.starts, wind=cfg.wind)
+    return sesac.envs.make(cfg.mission, **cfg.env_settings)

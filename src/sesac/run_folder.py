@@ -115,11 +115,20 @@ def write_config(run_dir: Path, cfg: TrainConfig) -> None:
     _write_yaml(Path(run_dir) / CONFIG_FILE, config_dict(cfg))
 
 
-ADDED_SETTINGS = {"starts": "nominal", "wind": "none", "critic_layer_norm": None}
+ADDED_SETTINGS = {
+    "starts": "nominal", "wind": "none", "critic_layer_norm": None,
+    # The MDP options: the runs before them flew our readings at the missions' time limits, and
+    # trained on the environment's rewards.
+    "angle_encoding": "raw", "pam_overshoot": "aa", "mtcm_aspect_angle": "3d", "mtcm_success_ends": True,
+    "max_time_s": None, "reward_scale": None, "shaping_scale": None,
+}
 """Settings newer than some run folders, with the value a folder without them was made with."""
 
 ADDED_NETWORK_SETTINGS = {"critic_layer_norm": False}
 """The same for the ``agent.network`` section."""
+
+ADDED_AGENT_SETTINGS = {"reward_scale": 1.0, "shaping_scale": 1.0}
+"""The same for the ``agent`` section."""
 
 
 def upgrade_config(saved: dict[str, Any]) -> dict[str, Any]:
@@ -129,8 +138,10 @@ def upgrade_config(saved: dict[str, Any]) -> dict[str, Any]:
     lies), named the update schedule ``updates`` (now ``update_schedule``: ``updates`` is the
     count of gradient steps in episodes.csv), kept the curriculum as one flat section of
     ``pam_*`` and ``mtcm_*`` fields (now a ``pam`` and an ``mtcm`` section), and had no ``starts``
-    and ``wind`` (those runs started at the paper's start in calm air: ``ADDED_SETTINGS``) nor a
-    critic LayerNorm (``ADDED_NETWORK_SETTINGS``).
+    and ``wind`` (those runs started at the paper's start in calm air: ``ADDED_SETTINGS``), no
+    critic LayerNorm (``ADDED_NETWORK_SETTINGS``), and none of the MDP options (angle encoding,
+    the missions' readings, time limit, reward scale: ``ADDED_SETTINGS`` and
+    ``ADDED_AGENT_SETTINGS``).
     """
     renamed = {"updates": "update_schedule"}
     upgraded = ADDED_SETTINGS | {renamed.get(k, k): v for k, v in saved.items() if k != "out"}
@@ -142,6 +153,8 @@ def upgrade_config(saved: dict[str, Any]) -> dict[str, Any]:
             mission, _, name = key.partition("_")
             nested.setdefault(mission, {})[name] = value
         upgraded["agent"] = agent = dict(agent, curriculum=nested)
+    if isinstance(agent, dict):
+        upgraded["agent"] = agent = ADDED_AGENT_SETTINGS | agent
     network = agent.get("network") if isinstance(agent, dict) else None
     if isinstance(network, dict):
         upgraded["agent"] = dict(agent, network=ADDED_NETWORK_SETTINGS | network)

@@ -345,3 +345,26 @@ def test_tau_reaches_every_sac_run_and_not_ppo(tmp_path, monkeypatch):
     assert seen == {"ppo": 1e-4, "sac-pc": 5e-3, "sesac": 5e-3}
     with pytest.raises(GridError, match="--tau"):
         parse_grid(_args(tmp_path, tau=0.0))
+
+
+def test_mdp_options_reach_every_run_ppo_included(tmp_path, monkeypatch):
+    import sesac.training
+    from sesac.experiments import grid as grid_mod
+
+    seen = {}
+    monkeypatch.setattr(sesac.training, "train", lambda cfg: seen.__setitem__(cfg.method, cfg))
+    g = parse_grid(_args(tmp_path, mission="mtcm", methods="ppo,sesac", seeds="0", angle_encoding="sincos",
+                         mtcm_aspect_angle="2d", mtcm_success_ends=False, max_time_s=240.0, reward_scale=0.1,
+                         shaping_scale=10.0))
+    for spec in g.runs:
+        grid_mod.train_run(spec)
+    for method, cfg in seen.items():
+        assert cfg.env_settings["angle_encoding"] == "sincos" and cfg.env_settings["aspect_angle"] == "2d", method
+        assert cfg.env_settings["success_ends"] is False and cfg.env_settings["max_time_s"] == 240.0, method
+        assert (cfg.agent.reward_scale, cfg.agent.shaping_scale) == (0.1, 10.0), method
+    # The defaults pass nothing: a grid without options makes the runs it always made.
+    assert parse_grid(_args(tmp_path)).options == ()
+    with pytest.raises(GridError, match="--pam-overshoot"):
+        parse_grid(_args(tmp_path, mission="mtcm", pam_overshoot="passed"))
+    with pytest.raises(GridError, match="--shaping-scale"):
+        parse_grid(_args(tmp_path, shaping_scale=-1.0))

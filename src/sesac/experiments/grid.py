@@ -26,10 +26,10 @@ from concurrent.futures import ProcessPoolExecutor, as_completed
 from concurrent.futures.process import BrokenProcessPool
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Literal
+from typing import Any, Literal
 
 from sesac.checks import check_out_dir
-from sesac.config import METHODS, MISSIONS, PAPER_METHODS
+from sesac.config import METHODS, MISSIONS, PAPER_METHODS, TrainConfig
 from sesac.experiments.layout import (
     GridError,
     MissionGrid,
@@ -67,6 +67,21 @@ class CompareArgs:
     """Where every run's episodes start (see ``sesac train --starts``)."""
     wind: Literal["none", "light", "moderate"] = "none"
     """Weather of every run's episodes (see ``sesac train --wind``)."""
+    # The MDP options of every run (see ``sesac train --help``; docs/DESIGN.md, "MDP options").
+    angle_encoding: Literal["raw", "sincos"] = "raw"
+    """The observation's wrapping angles: raw (the paper) or sincos (see ``sesac train --angle-encoding``)."""
+    pam_overshoot: Literal["aa", "passed"] = "aa"
+    """PAM's failure "AA > 90 deg": aa (ours) or passed (see ``sesac train --pam-overshoot``)."""
+    mtcm_aspect_angle: Literal["3d", "2d"] = "3d"
+    """MTCM's AA: 3d (ours) or 2d (see ``sesac train --mtcm-aspect-angle``)."""
+    mtcm_success_ends: bool = True
+    """MTCM's success ends the episode (ours), or it goes on (see ``sesac train --mtcm-success-ends``)."""
+    max_time_s: float | None = None
+    """Time limit of an episode [s]; None: the mission's (PAM 120, MTCM 180)."""
+    reward_scale: float | None = None
+    """Override: multiply every reward the learners train on, PPO's too (see ``sesac train --reward-scale``)."""
+    shaping_scale: float | None = None
+    """Override: multiply the shaping rewards the learners train on (see ``sesac train --shaping-scale``)."""
 
     def validate(self) -> None:
         """Every check of :func:`parse_grid`, and a writable ``--out``; ``sesac compare`` runs them first."""
@@ -86,6 +101,8 @@ class RunSpec:
     tau: float | None = None
     starts: str = "nominal"
     wind: str = "none"
+    options: tuple[tuple[str, Any], ...] = ()
+    """Further ``TrainConfig`` settings of the run, as (name, value) pairs (:data:`TRAIN_OPTIONS`)."""
 
     @property
     def name(self) -> str:
@@ -119,16 +136,23 @@ class Grid:
     tau: float | None = None
     starts: str = "nominal"
     wind: str = "none"
+    options: tuple[tuple[str, Any], ...] = ()
+    """The :data:`TRAIN_OPTIONS` that differ from their defaults, as (name, value) pairs."""
 
     @property
     def runs(self) -> tuple[RunSpec, ...]:
         """Every run, seed-major: all methods' first seed come first, so a partial grid is balanced."""
         return tuple(
             RunSpec(self.mission, m, s, self.episodes, run_dir(self.out, self.mission, m, s), self.tau,
-                    self.starts, self.wind)
+                    self.starts, self.wind, self.options)
             for s in self.seeds
             for m in self.methods
         )
+
+
+TRAIN_OPTIONS = ("angle_encoding", "pam_overshoot", "mtcm_aspect_angle", "mtcm_success_ends", "max_time_s",
+                 "reward_scale", "shaping_scale")
+"""The settings of ``sesac compare`` that pass unchanged to every run's ``TrainConfig`` (PPO's too)."""
 
 
 def _split_list(text: str, what: str) -> list[str]:
@@ -166,9 +190,16 @@ def parse_grid(args: CompareArgs) -> Grid:
         raise GridError(f"--workers must be at least 1, got {args.workers}")
     if args.tau is not None and not 0.0 < args.tau <= 1.0:
         raise GridError(f"--tau must be in (0, 1], got {args.tau}")
+    defaults = TrainConfig()
+    options = tuple((k, getattr(args, k)) for k in TRAIN_OPTIONS if getattr(args, k) != getattr(defaults, k))
+    for method in methods:  # TrainConfig's own checks, with its one-line messages
+        try:
+            TrainConfig(mission=mission, method=method, episodes=args.episodes, **dict(options))
+        except ValueError as err:
+            raise GridError(str(err)) from None
     # Absolute, so that a Ray worker (whose working directory is not ours) writes the same folder.
     return Grid(mission, tuple(methods), tuple(seeds), args.episodes, Path(args.out).absolute(), args.tau,
-                args.starts, args.wind)
+                args.starts, args.wind, options)
 
 
 def prepare_grid(grid: Grid) -> None:
@@ -209,6 +240,7 @@ def train_run(spec: RunSpec) -> None:
         tau=spec.tau if spec.method != "ppo" else None,
         starts=spec.starts,
         wind=spec.wind,
+        **dict(spec.options),
     )
     train(cfg)
 
