@@ -112,3 +112,16 @@ def test_the_mdp_options_are_recorded_and_the_run_resumes_with_them(tmp_path):
     env = make_env(load_train_config(pam.out))
     assert (env.unwrapped.config.overshoot, env.unwrapped.config.max_time_s) == ("passed", 600.0)
     env.close()
+
+
+def test_every_committed_run_compares_equal_to_the_configuration_it_reads_as():
+    from pathlib import Path
+
+    results = Path(__file__).parents[1] / "results"
+    if not results.is_dir():
+        pytest.skip("no results/ folder beside the tests (not a clone of the repository)")
+    folders = sorted(p.parent for p in results.rglob("config.yaml"))
+    assert len(folders) >= 20
+    for run in folders:
+        cfg = load_train_config(run)
+        assert check_config(run, cfg) == read_config(run), run

@@ -130,6 +130,9 @@ ADDED_NETWORK_SETTINGS = {"critic_layer_norm": False}
 ADDED_AGENT_SETTINGS = {"reward_scale": 1.0, "shaping_scale": 1.0}
 """The same for the ``agent`` section."""
 
+ADDED_SAC_SETTINGS = {"relabel": False, "positive_reset_on_level_up": False}
+"""The same for the ``agent.sac`` section (results/grid was made before either)."""
+
 
 def upgrade_config(saved: dict[str, Any]) -> dict[str, Any]:
     """A ``config.yaml`` mapping of any version in the current layout.
@@ -139,7 +142,8 @@ def upgrade_config(saved: dict[str, Any]) -> dict[str, Any]:
     count of gradient steps in episodes.csv), kept the curriculum as one flat section of
     ``pam_*`` and ``mtcm_*`` fields (now a ``pam`` and an ``mtcm`` section), and had no ``starts``
     and ``wind`` (those runs started at the paper's start in calm air: ``ADDED_SETTINGS``), no
-    critic LayerNorm (``ADDED_NETWORK_SETTINGS``), and none of the MDP options (angle encoding,
+    critic LayerNorm (``ADDED_NETWORK_SETTINGS``), no relabeling nor positive-buffer reset in
+    the ``sac`` section (``ADDED_SAC_SETTINGS``), and none of the MDP options (angle encoding,
     the missions' readings, time limit, reward scale: ``ADDED_SETTINGS`` and
     ``ADDED_AGENT_SETTINGS``).
     """
@@ -155,6 +159,8 @@ def upgrade_config(saved: dict[str, Any]) -> dict[str, Any]:
         upgraded["agent"] = agent = dict(agent, curriculum=nested)
     if isinstance(agent, dict):
         upgraded["agent"] = agent = ADDED_AGENT_SETTINGS | agent
+        if isinstance(agent.get("sac"), dict):
+            upgraded["agent"] = agent = dict(agent, sac=ADDED_SAC_SETTINGS | agent["sac"])
     network = agent.get("network") if isinstance(agent, dict) else None
     if isinstance(network, dict):
         upgraded["agent"] = dict(agent, network=ADDED_NETWORK_SETTINGS | network)
