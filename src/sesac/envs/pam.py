@@ -21,7 +21,8 @@ class PrecisionApproachEnv(FlightEnv):
     ``z, phi, theta, psi, u, v, w, p, q, r, Dx, Dy, Dz, D, P, H, AA, HCA`` scaled as
     :data:`sesac.envs.observation.FEATURE_SCALES` says. For this fixed target, AA is the angle
     between the agent's velocity and the line of sight, and HCA the angle between its heading
-    and the line of sight's azimuth.
+    and the line of sight's azimuth. With ``angle_encoding="sincos"`` (not the paper) phi, psi
+    and H each become their sine and cosine: ``Box((15, 21))``.
 
     ## Action
     ``Box([-1, -1, 0, -1], [1, 1, 1, 1])``: aileron (stick x), elevator (stick y), throttle,
@@ -45,7 +46,8 @@ class PrecisionApproachEnv(FlightEnv):
     ``info["is_success"]`` and ``info["failure"]`` are set at the end.
 
     ## Arguments
-    ``config``: a :class:`sesac.envs.config.PamConfig`.
+    ``config``: a :class:`sesac.envs.config.PamConfig` (or its fields by keyword), whose MDP
+    options are ``angle_encoding``, ``overshoot`` and ``max_time_s`` (docs/DESIGN.md).
 
     ## Version history
     - v0: first version.
