@@ -94,3 +94,19 @@ def test_segment_closest_distance():
     assert segment_closest_distance((0, 0, 0), (10, 0, 0), (-4, 3, 0)) == pytest.approx(5.0)
     assert segment_closest_distance((0, 0, 0), (10, 0, 0), (13, 4, 0)) == pytest.approx(5.0)
     assert segment_closest_distance((1, 1, 1), (1, 1, 1), (1, 1, 3)) == pytest.approx(2.0)
+
+
+def test_horizontal_aa_of_a_moving_target():
+    # Target at the origin flying north; agent 3 km south, 4 km west and 2 km above it.
+    # 3D: angle((0, -1, 0), (-4, -3, 2)) = acos(3 / sqrt(29)) = 56.15 deg.
+    # 2D: angle((0, -1), (-4, -3)) = acos(3 / 5) = 53.13 deg.
+    args = ((-4000.0, -3000.0, 2000.0), (0.0, 200.0, 0.0), 0.0, (0.0, 0.0, 0.0), (0.0, 150.0, 0.0))
+    assert math.degrees(relative_geometry(*args).aa_rad) == pytest.approx(math.degrees(math.acos(3 / math.sqrt(29))))
+    assert math.degrees(relative_geometry(*args).aa_rad) == pytest.approx(56.15, abs=0.01)
+    flat = relative_geometry(*args, horizontal_aa=True)
+    assert math.degrees(flat.aa_rad) == pytest.approx(53.13, abs=0.01)
+    # Only AA changes.
+    assert flat._replace(aa_rad=0.0) == relative_geometry(*args)._replace(aa_rad=0.0)
+    # Straight above the target there is no horizontal line: 0.
+    above = relative_geometry((0.0, 0.0, 3000.0), (0.0, 200.0, 0.0), 0.0, (0.0, 0.0, 0.0), (0.0, 150.0, 0.0), True)
+    assert above.aa_rad == 0.0
