@@ -22,10 +22,11 @@ class TargetChaseEnv(FlightEnv):
     :class:`sesac.envs.config.MtcmConfig`).
 
     ## Observation
-    As PAM (15 × 18 frames, or 15 × 21 with ``angle_encoding="sincos"``); AA is the angle between the target's tail direction and the line
-    from the target to the agent (0 straight behind), HCA the angle between the agent's heading
-    and the target's course. AA is a 3D angle; ``aspect_angle="2d"`` (a reading, not the default)
-    takes it between the horizontal projections, in the observation, the cone and the overshoot.
+    As PAM (15 × 18 frames, or 15 × 21 with ``angle_encoding="sincos"``); AA is the angle between
+    the target's tail direction and the line from the target to the agent (0 straight behind),
+    HCA the angle between the agent's heading and the target's course. AA is a 3D angle;
+    ``aspect_angle="2d"`` (a reading, not the default) takes it between the horizontal
+    projections, in the observation, the cone and the overshoot.
 
     ## Action
     As PAM.
