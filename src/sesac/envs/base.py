@@ -11,7 +11,7 @@ import numpy as np
 
 from sesac.envs.config import FlightConfig, config_with
 from sesac.envs.criteria import Criterion
-from sesac.envs.observation import FrameWindow, frame, observation_bounds
+from sesac.envs.observation import FRAMES, FrameWindow, features, observation_bounds
 from sesac.envs.starts import Start
 from sesac.envs.rewards import FAILURE_REWARD, failure_reason
 from sesac.sim.geometry import RelativeGeometry, relative_geometry
@@ -32,6 +32,9 @@ class FlightEnv(gym.Env):
     metadata = {"render_modes": ["rgb_array"], "render_fps": 5}
     reward_terms: tuple[str, ...] = ()
     mission: str = ""
+    # A mission's readings: whether its success ends the episode, and a moving target's AA in 2D.
+    _success_ends: bool = True
+    _horizontal_aa: bool = False
 
     config_class: type[FlightConfig] = FlightConfig
 
@@ -58,8 +61,9 @@ class FlightEnv(gym.Env):
         self._criterion: Criterion = config.criterion  # type: ignore[attr-defined]
         # ``simulation`` lets tests drive the env with a scripted stand-in for JSBSim.
         self.sim = simulation if simulation is not None else Simulation(config.aircraft, config.sim_hz)
-        self._window = FrameWindow(config.window)
-        low, high = observation_bounds(config.window)
+        self._frame = FRAMES[config.angle_encoding]
+        self._window = FrameWindow(config.window, len(features(config.angle_encoding)))
+        low, high = observation_bounds(config.window, config.angle_encoding)
         self.observation_space = gym.spaces.Box(low, high, dtype=np.float32)
         self.action_space = gym.spaces.Box(ACTION_LOW, ACTION_HIGH, dtype=np.float32)
         self._steps_per_action = config.sim_steps_per_action
@@ -71,6 +75,7 @@ class FlightEnv(gym.Env):
         self.target = self._make_target(self._nominal)
         self._steps = 0
         self._time_s = 0.0
+        self._succeeded = False  # the episode has had its success (it may go on: _success_ends)
         self._state: AircraftState | None = None
         self._geometry: RelativeGeometry | None = None
         self._needs_reset = True
@@ -113,6 +118,11 @@ class FlightEnv(gym.Env):
     ) -> tuple[dict[str, float], bool, str]:
         """Return (reward terms, success, failure reason) of one agent step."""
         raise NotImplementedError
+
+    def _failure_reason(self, state: AircraftState, geometry: RelativeGeometry) -> str:
+        """"ground" below the altitude floor, "overshoot" when AA > 90°, else "" (a mission may read
+        the overshoot otherwise)."""
+        return failure_reason(state.position_enu_m[2] / 1000.0, geometry.aa_rad, self.config.altitude_floor_km)
 
     # --- gymnasium API ----------------------------------------------------------------------------
     def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None):
@@ -165,10 +175,11 @@ class FlightEnv(gym.Env):
         self.target = self._make_target(start)
         self._steps = 0
         self._time_s = 0.0
+        self._succeeded = False
         self._mission_reset()
         self._state = self.sim.state()
         self._geometry = self._relative(self._state, 0.0)
-        obs = self._window.reset(frame(self._state, self._geometry))
+        obs = self._window.reset(self._frame(self._state, self._geometry))
         self._needs_reset = False
         if self.render_mode is not None:
             self._track = [(self._state.position_enu_m, self.target.position(0.0))]
@@ -213,19 +224,19 @@ class FlightEnv(gym.Env):
             )
             # Judged even at a success, for the learner that judges the step again under another
             # criterion (info["relabel"]).
-            would_fail = failure or failure_reason(
-                state.position_enu_m[2] / 1000.0, geometry.aa_rad, self.config.altitude_floor_km
-            )
-            if not success and not failure:
+            would_fail = failure or self._failure_reason(state, geometry)
+            # A success that does not end the episode does not spare the step its failure.
+            if not (success and self._success_ends) and not failure:
                 failure = would_fail
                 if failure:
                     terms["failure"] = FAILURE_REWARD
-            obs = self._window.push(frame(state, geometry))
+            obs = self._window.push(self._frame(state, geometry))
         self._state, self._geometry = state, geometry
         if self.render_mode is not None:
             self._track.append((state.position_enu_m, self.target.position(self._time_s)))
 
-        terminated = success or bool(failure)
+        self._succeeded = self._succeeded or success
+        terminated = (success and self._success_ends) or bool(failure)
         truncated = not terminated and self._steps >= self._max_steps
         reward = float(sum(terms.values()))
         info = self._info(state, geometry)
@@ -235,8 +246,10 @@ class FlightEnv(gym.Env):
         if record is not None:
             info["relabel"] = record
         if terminated or truncated:
-            info["is_success"] = success
-            info["failure"] = failure if failure else ("timeout" if truncated else "")
+            # Where the success does not end the episode, an episode that had it is a success
+            # however it ends, and reaching the time limit after it is no failure.
+            info["is_success"] = self._succeeded
+            info["failure"] = failure if failure else ("timeout" if truncated and not self._succeeded else "")
             info["diverged"] = diverged
             self._needs_reset = True
         return obs, reward, terminated, truncated, info
@@ -257,6 +270,7 @@ class FlightEnv(gym.Env):
             state.heading_rad,
             self.target.position(t_s),
             self.target.velocity(t_s),
+            self._horizontal_aa,
         )
 
     def _sane(self) -> bool:
