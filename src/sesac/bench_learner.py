@@ -149,8 +149,8 @@ class _SBX:
     """sbx (Stable-Baselines3 in JAX): its SAC on the flattened window, the same MLP and batch."""
 
     def __init__(self, n_transitions: int, seed: int) -> None:
-        import flax.linen as nn
         import gymnasium as gym
+        import jax
         from sbx import SAC
         from stable_baselines3.common.logger import configure
 
@@ -166,7 +166,7 @@ class _SBX:
 
         self.model = SAC(
             "MlpPolicy", _Env(), learning_rate=1e-3, buffer_size=n_transitions + 10, batch_size=BATCH, tau=1e-4,
-            gamma=0.99, learning_starts=0, policy_kwargs=dict(net_arch=list(HIDDEN), activation_fn=nn.selu),
+            gamma=0.99, learning_starts=0, policy_kwargs=dict(net_arch=list(HIDDEN), activation_fn=jax.nn.selu),
             seed=seed,
         )
         self.model.set_logger(configure(None, []))

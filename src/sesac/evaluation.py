@@ -85,13 +85,12 @@ def check_no_evaluation(out_dir: Path, option: str = "--out") -> None:
 def load_policy(run_dir: Path, obs_shape: tuple[int, ...], action_dim: int):
     """(actor module, parameters) of ``run_dir/policy.msgpack``."""
     import jax
-    import jax.numpy as jnp
 
     from sesac.agents.networks import make_actor
 
     agent = load_train_config(run_dir).agent
     actor = make_actor(agent.network, action_dim, state_dependent_std=agent.algorithm == "sac")
-    template = actor.init(jax.random.PRNGKey(0), jnp.zeros((1, *obs_shape), jnp.float32))
+    template = actor.init(jax.random.PRNGKey(0), tuple(obs_shape))
     return actor, read_policy(run_dir, template)
 
 

@@ -7,7 +7,7 @@ RUN/
   tb/                  TensorBoard event files
   checkpoints/latest.npz   the latest checkpoint, written atomically
   trajectories/epNNNNN.npz the trajectories of some episodes
-  policy.msgpack       the final actor parameters (flax serialization)
+  policy.msgpack       the final actor parameters (flax's msgpack format)
   summary.json         written last, only when every episode has run: marks the run finished
   eval/                what ``sesac evaluate RUN`` writes
 ```
@@ -18,8 +18,8 @@ the one reader of ``config.yaml``. It reads the layouts of earlier versions too
 (:func:`upgrade_config`), so that committed runs stay readable and resumable.
 
 ``config.yaml`` does not record the folder's own path: the folder is wherever it lies.
-Checkpoints are ``.npz`` files (arrays; parameters as flax msgpack bytes; plain values as JSON
-bytes), written to a temporary file and moved into place with ``os.replace``. Nothing read from
+Checkpoints are ``.npz`` files (arrays; parameters as msgpack bytes in flax's format; plain values as
+JSON bytes), written to a temporary file and moved into place with ``os.replace``. Nothing read from
 the folder is evaluated as code: JSON, ``yaml.safe_load`` and ``np.load(allow_pickle=False)``.
 """
 
@@ -361,16 +361,16 @@ def trajectory_files(run_dir: str | Path) -> list[Path]:
 
 def write_policy(run_dir: Path, actor_params) -> None:
     """Write the final actor parameters to ``policy.msgpack``."""
-    import flax.serialization
+    from sesac.agents import serialization
 
-    (Path(run_dir) / POLICY_FILE).write_bytes(flax.serialization.to_bytes(actor_params))
+    (Path(run_dir) / POLICY_FILE).write_bytes(serialization.to_bytes(actor_params))
 
 
 def read_policy(run_dir: str | Path, template):
     """The actor parameters of ``policy.msgpack``, in the structure of ``template``."""
-    import flax.serialization
+    from sesac.agents import serialization
 
-    return flax.serialization.from_bytes(template, (Path(run_dir) / POLICY_FILE).read_bytes())
+    return serialization.from_bytes(template, (Path(run_dir) / POLICY_FILE).read_bytes())
 
 
 def write_summary(run_dir: Path, summary: dict[str, Any]) -> None:

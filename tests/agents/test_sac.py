@@ -41,13 +41,14 @@ def _episode(learner: SACLearner, rewards, tag: float) -> None:
 def test_encoder_is_eq4_weighted_sum_of_frames():
     enc = TemporalEncoder(1)
     obs = np.random.default_rng(0).normal(size=(2, 15, 18)).astype(np.float32)
-    params = enc.init(jax.random.PRNGKey(0), obs)
+    params = enc.init(jax.random.PRNGKey(0), OBS)
     w = np.asarray(params["params"]["kernel"])[:, 0]
     b = float(params["params"]["bias"][0])
     expected = np.einsum("btf,t->bf", obs, w) + b
     np.testing.assert_allclose(np.asarray(enc.apply(params, obs)), expected, rtol=1e-5, atol=1e-6)
     assert enc.apply(params, obs).shape == (2, 18)
-    assert TemporalEncoder(3).init_with_output(jax.random.PRNGKey(0), obs)[0].shape == (2, 54)
+    three = TemporalEncoder(3)
+    assert three.apply(three.init(jax.random.PRNGKey(0), OBS), obs).shape == (2, 54)
 
 
 def test_critic_layer_norm_normalizes_each_hidden_layer_before_selu():
@@ -56,10 +57,10 @@ def test_critic_layer_norm_normalizes_each_hidden_layer_before_selu():
     obs = np.random.default_rng(1).normal(size=(3, 15, 18)).astype(np.float32)
     act = np.random.default_rng(2).uniform(-1, 1, size=(3, 4)).astype(np.float32)
     critic = Critic((8, 4), 1, layer_norm=True)
-    params = critic.init(jax.random.PRNGKey(0), obs, act)["params"]
+    params = critic.init(jax.random.PRNGKey(0), OBS, 4)["params"]
     assert set(params) == {"TemporalEncoder_0", "in_obs", "in_action", "in_norm", "MLP_0", "Dense_0"}
 
-    def norm(x, p, eps=1e-6):  # flax's LayerNorm: scale 1, bias 0 at init
+    def norm(x, p, eps=1e-6):  # scale 1, bias 0 at init
         m, v = x.mean(-1, keepdims=True), x.var(-1, keepdims=True)
         return (x - m) / np.sqrt(v + eps) * np.asarray(p["scale"]) + np.asarray(p["bias"])
 
@@ -70,7 +71,7 @@ def test_critic_layer_norm_normalizes_each_hidden_layer_before_selu():
     q = dense(h, params["Dense_0"])[:, 0]
     np.testing.assert_allclose(np.asarray(critic.apply({"params": params}, obs, act)), q, rtol=1e-4, atol=1e-5)
     # Off (the paper's), the critic has no normalization parameters at all.
-    plain = Critic((8, 4), 1).init(jax.random.PRNGKey(0), obs, act)["params"]
+    plain = Critic((8, 4), 1).init(jax.random.PRNGKey(0), OBS, 4)["params"]
     assert "in_norm" not in plain and "LayerNorm_0" not in plain["MLP_0"]
 
 

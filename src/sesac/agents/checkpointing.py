@@ -4,15 +4,16 @@ from __future__ import annotations
 
 from typing import Any
 
-import flax.serialization
 import jax.numpy as jnp
 import numpy as np
+
+from sesac.agents import serialization
 
 
 def core_checkpoint(learner) -> tuple[dict[str, np.ndarray], dict[str, Any]]:
     """(arrays, plain values) of the training state, JAX key, numpy generator, cool-down and counters."""
     arrays = {
-        "learner.msgpack": np.frombuffer(flax.serialization.to_bytes(learner.state), np.uint8),
+        "learner.msgpack": np.frombuffer(serialization.to_bytes(learner.state), np.uint8),
         "key": np.asarray(learner.key),  # a raw uint32 key (jax.random.PRNGKey)
     }
     meta = {
@@ -26,7 +27,7 @@ def core_checkpoint(learner) -> tuple[dict[str, np.ndarray], dict[str, Any]]:
 
 def core_restore(learner, arrays: dict[str, np.ndarray], meta: dict[str, Any]) -> None:
     """Undo :func:`core_checkpoint` on ``learner``."""
-    learner.state = flax.serialization.from_bytes(learner.state, arrays["learner.msgpack"].tobytes())
+    learner.state = serialization.from_bytes(learner.state, arrays["learner.msgpack"].tobytes())
     learner.key = jnp.asarray(arrays["key"], jnp.uint32)
     learner.rng.bit_generator.state = meta["rng"]
     learner.cool_down.load_state_dict(meta["cool_down"])

@@ -1,5 +1,5 @@
-"""Flax networks of the paper (Section 3.4.2, Table 3): the Eq. (4) temporal encoder, an MLP
-trunk, the tanh-Gaussian actor, twin Q critics and PPO's value function.
+"""Networks of the paper (Section 3.4.2, Table 3) in plain JAX: the Eq. (4) temporal encoder, an
+MLP trunk, the tanh-Gaussian actor, twin Q critics and PPO's value function.
 
 Observations are windows of shape (..., 15, 18), oldest frame first. Eq. (4) of the paper,
 ``s^s_t = sum_i w_i s_{t-i}``, is a 1D convolution whose kernel spans all 15 steps; it is written
@@ -7,22 +7,86 @@ here as one matrix product over the time axis (a ``Conv1d`` call is slow for suc
 CPU and computes the same thing). With ``channels`` kernels the encoder gives ``channels * 18``
 features; the paper's one kernel gives 18.
 
+Each network is a frozen dataclass of its sizes (hashable: the jitted functions take it as a
+static argument) with two pure functions: ``init(key, shapes...)`` returns the parameters, nested
+dicts of arrays, and ``apply(params, inputs...)`` the output. The networks were flax.linen modules
+until commit 46baee6, and everything here keeps their layout and arithmetic: the parameter tree
+(``{"params": {"TemporalEncoder_0": ..., "MLP_0": {"Dense_0": ...}, ...}}``, the twin critics
+stacked on a leading axis of 2 under ``VmapCritic_0``), the initial values drawn from the same key,
+and the operations of ``nn.Dense`` and ``nn.LayerNorm``. So every ``policy.msgpack`` and
+checkpoint written with flax loads here, and a run from a seed repeats one made with flax
+(``tests/agents/test_networks.py``).
+
 Actions live in the unit box [-1, 1]^4 inside the agents (``tanh`` of a Gaussian sample);
 :func:`to_env_action` maps them to the environment's Box.
 """
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+import dataclasses
+import hashlib
+from typing import Any
 
-import flax.linen as nn
 import jax
 import jax.numpy as jnp
 import numpy as np
+from jax import lax
 
 from sesac.config import NetworkConfig
 
+Params = dict[str, Any]
+"""Parameters: nested dicts of arrays, flax's layout (``{"params": {module: {name: array}}}``)."""
 
+
+# ---- flax's initialization, reproduced ---------------------------------------------------------
+def _param_key(key: jax.Array, path: tuple[str, ...]) -> jax.Array:
+    """The key flax.linen draws the first parameter of the submodule at ``path`` with.
+
+    flax folds into the root key the first 4 bytes of the SHA-1 of the module path's names and
+    the parameter's index in its module, all concatenated (``flax.core.scope._fold_in_static``,
+    without the ``flax_fix_rng_separator`` option). The random parameters here (kernels) are
+    always their module's first, index 1; the others (biases, LayerNorm) are constants.
+    """
+    digest = hashlib.sha1("".join(path).encode() + b"\x01").digest()
+    return jax.random.fold_in(key, jnp.uint32(int.from_bytes(digest[:4], "big")))
+
+
+_lecun_normal = jax.nn.initializers.lecun_normal()  # nn.Dense's default kernel init
+
+
+def _dense_init(key: jax.Array, path: tuple[str, ...], in_dim: int, out_dim: int, use_bias: bool = True) -> Params:
+    params = {"kernel": _lecun_normal(_param_key(key, path), (in_dim, out_dim), jnp.float32)}
+    if use_bias:
+        params["bias"] = jnp.zeros((out_dim,), jnp.float32)
+    return params
+
+
+def _dense(params: Params, x: jax.Array) -> jax.Array:
+    """``nn.Dense``: the same ``dot_general`` over the last axis, then the bias."""
+    y = lax.dot_general(x, params["kernel"], (((x.ndim - 1,), (0,)), ((), ())))
+    if "bias" in params:
+        y = y + jnp.reshape(params["bias"], (1,) * (y.ndim - 1) + (-1,))
+    return y
+
+
+def _layer_norm_init(size: int) -> Params:
+    return {"scale": jnp.ones((size,), jnp.float32), "bias": jnp.zeros((size,), jnp.float32)}
+
+
+def _layer_norm(params: Params, x: jax.Array, epsilon: float = 1e-6) -> jax.Array:
+    """``nn.LayerNorm`` over the last axis, in its operations: the variance as E[x^2] - E[x]^2."""
+    # The order of flax's operations too, so that a traced network is the very same program.
+    axes, features = (x.ndim - 1,), (1,) * (x.ndim - 1) + (-1,)
+    x2 = lax.square(x)
+    mean, mean2 = x.mean(axes), x2.mean(axes)
+    var = jnp.maximum(0.0, mean2 - lax.square(mean))
+    mean, var = jnp.expand_dims(mean, axes), jnp.expand_dims(var, axes)
+    y = x - mean
+    mul = lax.rsqrt(var + epsilon) * params["scale"].reshape(features)
+    return y * mul + params["bias"].reshape(features)
+
+
+# ---- the encoder ------------------------------------------------------------------------------
 def _mean_kernel_init(key: jax.Array, shape: tuple[int, ...], dtype=jnp.float32) -> jax.Array:
     """Start every kernel as the window's mean, plus a little noise to tell channels apart.
 
@@ -33,32 +97,54 @@ def _mean_kernel_init(key: jax.Array, shape: tuple[int, ...], dtype=jnp.float32)
     return jnp.full(shape, 1.0 / n_steps, dtype) + 0.01 * jax.random.normal(key, shape, dtype)
 
 
-class TemporalEncoder(nn.Module):
+@dataclasses.dataclass(frozen=True)
+class TemporalEncoder:
     """Eq. (4): ``channels`` learned weightings of the 15 frames, each an 18-vector."""
 
     channels: int = 1
 
-    @nn.compact
-    def __call__(self, obs: jax.Array) -> jax.Array:
-        n_steps, n_features = obs.shape[-2], obs.shape[-1]
-        kernel = self.param("kernel", _mean_kernel_init, (n_steps, self.channels))
-        bias = self.param("bias", nn.initializers.zeros, (self.channels,))
-        # (C, T) x (..., T, F) -> (..., C, F): a matrix product over the time axis.
-        out = jnp.matmul(kernel.T, obs) + bias[:, None]
-        return out.reshape(*obs.shape[:-2], self.channels * n_features)
+    def init(self, key: jax.Array, obs_shape: tuple[int, int]) -> Params:
+        """Parameters for windows of ``obs_shape`` (steps, features)."""
+        return {"params": _encoder_init(key, (), self.channels, obs_shape)}
+
+    def apply(self, params: Params, obs: jax.Array) -> jax.Array:
+        """The features, shape (..., channels * features)."""
+        return _encode(params["params"], obs, self.channels)
 
 
-def encode(obs: jax.Array, channels: int) -> jax.Array:
-    """The network input: Eq. (4) with ``channels`` kernels, or (``channels=0``) the flat window.
+def _encoder_init(key: jax.Array, path: tuple[str, ...], channels: int, obs_shape: tuple[int, int]) -> Params:
+    n_steps = obs_shape[0]
+    return {"kernel": _mean_kernel_init(_param_key(key, path), (n_steps, channels)),
+            "bias": jnp.zeros((channels,), jnp.float32)}
+
+
+def _encode(params: Params, obs: jax.Array, channels: int) -> jax.Array:
+    n_features = obs.shape[-1]
+    # (C, T) x (..., T, F) -> (..., C, F): a matrix product over the time axis.
+    out = jnp.matmul(params["kernel"].T, obs) + params["bias"][:, None]
+    return out.reshape(*obs.shape[:-2], channels * n_features)
+
+
+def _input_init(key: jax.Array, path: tuple[str, ...], channels: int, obs_shape: tuple[int, int]) -> tuple[Params, int]:
+    """The parameters of :func:`encode` (none for the flat window) and its output width."""
+    if channels == 0:
+        return {}, obs_shape[0] * obs_shape[1]
+    return {"TemporalEncoder_0": _encoder_init(key, (*path, "TemporalEncoder_0"), channels, obs_shape)}, channels * obs_shape[1]
+
+
+def encode(params: Params, obs: jax.Array, channels: int) -> jax.Array:
+    """The network input: Eq. (4) with ``channels`` kernels (``params["TemporalEncoder_0"]``), or
+    (``channels=0``) the flat window.
 
     The flat window (270 inputs) is not the paper's network; it exists to benchmark against
     libraries that flatten the observation.
     """
     if channels == 0:
         return obs.reshape(*obs.shape[:-2], obs.shape[-2] * obs.shape[-1])
-    return TemporalEncoder(channels)(obs)
+    return _encode(params["TemporalEncoder_0"], obs, channels)
 
 
+# ---- the trunk --------------------------------------------------------------------------------
 _SELU_ALPHA = 1.6732632423543772848170429916717
 _SELU_SCALE = 1.0507009873554804934193349852946
 
@@ -72,25 +158,32 @@ def selu(x: jax.Array) -> jax.Array:
     return _SELU_SCALE * jnp.where(x > 0, x, _SELU_ALPHA * (jnp.exp(jnp.minimum(x, 0.0)) - 1.0))
 
 
-class MLP(nn.Module):
+def _mlp_init(key: jax.Array, path: tuple[str, ...], in_dim: int, hidden_sizes, layer_norm: bool) -> Params:
+    """``MLP_0``'s parameters: ``Dense_i`` (and ``LayerNorm_i``) in the order flax made them."""
+    params = {}
+    for i, size in enumerate(hidden_sizes):
+        params[f"Dense_{i}"] = _dense_init(key, (*path, f"Dense_{i}"), in_dim, size)
+        if layer_norm:
+            params[f"LayerNorm_{i}"] = _layer_norm_init(size)
+        in_dim = size
+    return params
+
+
+def mlp(params: Params, x: jax.Array, n_layers: int, layer_norm: bool = False) -> jax.Array:
     """Dense layers with SELU between them (and after the last hidden layer).
 
     ``layer_norm`` puts a LayerNorm between each Dense and its SELU (not the paper; see
     :class:`Critic`).
     """
-
-    hidden_sizes: Sequence[int]
-    layer_norm: bool = False
-
-    @nn.compact
-    def __call__(self, x: jax.Array) -> jax.Array:
-        for size in self.hidden_sizes:
-            x = nn.Dense(size)(x)
-            x = selu(nn.LayerNorm()(x) if self.layer_norm else x)
-        return x
+    for i in range(n_layers):
+        x = _dense(params[f"Dense_{i}"], x)
+        x = selu(_layer_norm(params[f"LayerNorm_{i}"], x) if layer_norm else x)
+    return x
 
 
-class Actor(nn.Module):
+# ---- the networks -----------------------------------------------------------------------------
+@dataclasses.dataclass(frozen=True)
+class Actor:
     """Gaussian policy head over the encoder and the trunk; returns (mean, log_std) before tanh.
 
     ``state_dependent_std`` (SAC) makes log-std an output of the network, clipped to
@@ -99,24 +192,37 @@ class Actor(nn.Module):
     """
 
     action_dim: int
-    hidden_sizes: Sequence[int]
+    hidden_sizes: tuple[int, ...]
     encoder_channels: int
     log_std_min: float
     log_std_max: float
     state_dependent_std: bool
 
-    @nn.compact
-    def __call__(self, obs: jax.Array) -> tuple[jax.Array, jax.Array]:
-        h = MLP(self.hidden_sizes)(encode(obs, self.encoder_channels))
-        mean = nn.Dense(self.action_dim)(h)
+    def init(self, key: jax.Array, obs_shape: tuple[int, int]) -> Params:
+        """Fresh parameters for windows of ``obs_shape``: flax's ``Actor.init`` of the same key."""
+        params, width = _input_init(key, (), self.encoder_channels, obs_shape)
+        params["MLP_0"] = _mlp_init(key, ("MLP_0",), width, self.hidden_sizes, False)
+        params["Dense_0"] = _dense_init(key, ("Dense_0",), self.hidden_sizes[-1], self.action_dim)
         if self.state_dependent_std:
-            log_std = nn.Dense(self.action_dim)(h)
+            params["Dense_1"] = _dense_init(key, ("Dense_1",), self.hidden_sizes[-1], self.action_dim)
         else:
-            log_std = jnp.broadcast_to(self.param("log_std", nn.initializers.zeros, (self.action_dim,)), mean.shape)
+            params["log_std"] = jnp.zeros((self.action_dim,), jnp.float32)
+        return {"params": params}
+
+    def apply(self, params: Params, obs: jax.Array) -> tuple[jax.Array, jax.Array]:
+        """(mean, log_std) of the pre-tanh Gaussian, each of shape (..., action_dim)."""
+        p = params["params"]
+        h = mlp(p["MLP_0"], encode(p, obs, self.encoder_channels), len(self.hidden_sizes))
+        mean = _dense(p["Dense_0"], h)
+        if self.state_dependent_std:
+            log_std = _dense(p["Dense_1"], h)
+        else:
+            log_std = jnp.broadcast_to(p["log_std"], mean.shape)
         return mean, jnp.clip(log_std, self.log_std_min, self.log_std_max)
 
 
-class Critic(nn.Module):
+@dataclasses.dataclass(frozen=True)
+class Critic:
     """Q(s, a): the encoded window and the unit-box action, through the trunk, to one value.
 
     ``layer_norm`` normalizes every hidden layer before its SELU (not the paper: a remedy for
@@ -124,53 +230,89 @@ class Critic(nn.Module):
     offline data"; docs/DESIGN.md).
     """
 
-    hidden_sizes: Sequence[int]
+    hidden_sizes: tuple[int, ...]
     encoder_channels: int
     layer_norm: bool = False
 
-    @nn.compact
-    def __call__(self, obs: jax.Array, action: jax.Array) -> jax.Array:
+    def init(self, key: jax.Array, obs_shape: tuple[int, int], action_dim: int) -> Params:
+        """Fresh parameters for windows of ``obs_shape`` and ``action_dim`` actions."""
+        return {"params": self._init(key, (), obs_shape, action_dim)}
+
+    def _init(self, key: jax.Array, path: tuple[str, ...], obs_shape: tuple[int, int], action_dim: int) -> Params:
+        first, rest = self.hidden_sizes[0], self.hidden_sizes[1:]
+        params, width = _input_init(key, path, self.encoder_channels, obs_shape)
+        params["in_obs"] = _dense_init(key, (*path, "in_obs"), width, first)
+        params["in_action"] = _dense_init(key, (*path, "in_action"), action_dim, first, use_bias=False)
+        if self.layer_norm:
+            params["in_norm"] = _layer_norm_init(first)
+        if rest:  # flax makes no entry for a module without parameters
+            params["MLP_0"] = _mlp_init(key, (*path, "MLP_0"), first, rest, self.layer_norm)
+        params["Dense_0"] = _dense_init(key, (*path, "Dense_0"), rest[-1] if rest else first, 1)
+        return params
+
+    def apply(self, params: Params, obs: jax.Array, action: jax.Array) -> jax.Array:
+        """Q-values of shape (...)."""
+        return self._apply(params["params"], obs, action)
+
+    def _apply(self, p: Params, obs: jax.Array, action: jax.Array) -> jax.Array:
         # The first layer is a Dense on concat(features, action), written as the sum of two Dense
         # layers: the same function, but the actor's gradient through the critic then needs no
         # gradient with respect to the observation features (a third of the actor step's work
         # with the flat window).
-        first, rest = self.hidden_sizes[0], self.hidden_sizes[1:]
-        x = nn.Dense(first, name="in_obs")(encode(obs, self.encoder_channels))
-        x = x + nn.Dense(first, use_bias=False, name="in_action")(action)
-        x = selu(nn.LayerNorm(name="in_norm")(x) if self.layer_norm else x)
-        return nn.Dense(1)(MLP(rest, self.layer_norm)(x)).squeeze(-1)
+        x = _dense(p["in_obs"], encode(p, obs, self.encoder_channels))
+        x = x + _dense(p["in_action"], action)
+        x = selu(_layer_norm(p["in_norm"], x) if self.layer_norm else x)
+        h = mlp(p.get("MLP_0"), x, len(self.hidden_sizes) - 1, self.layer_norm)
+        return _dense(p["Dense_0"], h).squeeze(-1)
 
 
-class TwinCritic(nn.Module):
-    """Two independent critics evaluated in one vectorized call; output shape (2, batch)."""
+@dataclasses.dataclass(frozen=True)
+class TwinCritic:
+    """Two independent critics evaluated in one vectorized call; output shape (2, batch).
 
-    hidden_sizes: Sequence[int]
+    Their parameters are one :class:`Critic`'s, stacked on a leading axis of 2, under
+    ``VmapCritic_0`` (flax's ``nn.vmap`` of the critic, which drew the two from the two halves
+    of ``jax.random.split(key)``).
+    """
+
+    hidden_sizes: tuple[int, ...]
     encoder_channels: int
     layer_norm: bool = False
 
-    @nn.compact
-    def __call__(self, obs: jax.Array, action: jax.Array) -> jax.Array:
-        twin = nn.vmap(
-            Critic,
-            variable_axes={"params": 0},
-            split_rngs={"params": True},
-            in_axes=None,
-            out_axes=0,
-            axis_size=2,
-        )
-        return twin(self.hidden_sizes, self.encoder_channels, self.layer_norm)(obs, action)
+    @property
+    def critic(self) -> Critic:
+        """One of the twins."""
+        return Critic(self.hidden_sizes, self.encoder_channels, self.layer_norm)
+
+    def init(self, key: jax.Array, obs_shape: tuple[int, int], action_dim: int) -> Params:
+        """Fresh parameters for windows of ``obs_shape`` and ``action_dim`` actions."""
+        init = jax.vmap(lambda k: self.critic._init(k, ("VmapCritic_0",), obs_shape, action_dim))
+        return {"params": {"VmapCritic_0": init(jax.random.split(key, 2))}}
+
+    def apply(self, params: Params, obs: jax.Array, action: jax.Array) -> jax.Array:
+        """Both critics' Q-values, shape (2, ...)."""
+        return jax.vmap(self.critic._apply, in_axes=(0, None, None))(params["params"]["VmapCritic_0"], obs, action)
 
 
-class ValueNet(nn.Module):
+@dataclasses.dataclass(frozen=True)
+class ValueNet:
     """V(s) for PPO: the same encoder and trunk as the critics, without the action."""
 
-    hidden_sizes: Sequence[int]
+    hidden_sizes: tuple[int, ...]
     encoder_channels: int
 
-    @nn.compact
-    def __call__(self, obs: jax.Array) -> jax.Array:
-        h = MLP(self.hidden_sizes)(encode(obs, self.encoder_channels))
-        return nn.Dense(1)(h).squeeze(-1)
+    def init(self, key: jax.Array, obs_shape: tuple[int, int]) -> Params:
+        """Fresh parameters for windows of ``obs_shape``."""
+        params, width = _input_init(key, (), self.encoder_channels, obs_shape)
+        params["MLP_0"] = _mlp_init(key, ("MLP_0",), width, self.hidden_sizes, False)
+        params["Dense_0"] = _dense_init(key, ("Dense_0",), self.hidden_sizes[-1], 1)
+        return {"params": params}
+
+    def apply(self, params: Params, obs: jax.Array) -> jax.Array:
+        """Values of shape (...)."""
+        p = params["params"]
+        h = mlp(p["MLP_0"], encode(p, obs, self.encoder_channels), len(self.hidden_sizes))
+        return _dense(p["Dense_0"], h).squeeze(-1)
 
 
 def make_actor(network: NetworkConfig, action_dim: int, *, state_dependent_std: bool) -> Actor:

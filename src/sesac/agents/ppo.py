@@ -17,7 +17,6 @@ from __future__ import annotations
 from functools import lru_cache, partial
 from typing import Any, NamedTuple
 
-import flax.struct
 import jax
 import jax.numpy as jnp
 import numpy as np
@@ -41,9 +40,9 @@ class PPONets(NamedTuple):
     normalize_advantages: bool
 
 
-@flax.struct.dataclass
-class PPOState:
-    """Parameters of the actor and the value network, and the optimizer state."""
+class PPOState(NamedTuple):
+    """Parameters of the actor and the value network, and the optimizer state (serialized as
+    the flax dataclass it once was, like :class:`~sesac.agents.sac.SACState`)."""
 
     params: Any
     opt_state: Any
@@ -146,8 +145,7 @@ class PPOLearner:
         self.nets = make_nets(action_dim, agent_cfg.network, c)
         key = jax.random.PRNGKey(seed)
         k_a, k_v, self.key = jax.random.split(key, 3)
-        obs = jnp.zeros((1, *obs_shape), jnp.float32)
-        params = {"actor": self.nets.actor.init(k_a, obs), "value": self.nets.value.init(k_v, obs)}
+        params = {"actor": self.nets.actor.init(k_a, tuple(obs_shape)), "value": self.nets.value.init(k_v, tuple(obs_shape))}
         self.state = PPOState(params, self.nets.opt.init(params))
         self.rng = np.random.default_rng(np.random.SeedSequence([seed, 0x990]))
         # PPO has no cool-down; the hook only counts successes for episodes.csv.

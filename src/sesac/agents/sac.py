@@ -19,7 +19,6 @@ import math
 from functools import lru_cache, partial
 from typing import Any, NamedTuple
 
-import flax.struct
 import jax
 import jax.numpy as jnp
 import numpy as np
@@ -48,9 +47,12 @@ class SACNets(NamedTuple):
     target_entropy: float
 
 
-@flax.struct.dataclass
-class SACState:
-    """Every array of a SAC agent: parameters, target copies, log-temperature, optimizer states."""
+class SACState(NamedTuple):
+    """Every array of a SAC agent: parameters, target copies, log-temperature, optimizer states.
+
+    A named tuple: a JAX pytree, and serialized as the flax dataclass it once was (a dict of
+    its fields), so the checkpoints written before carry over.
+    """
 
     actor_params: Any
     critic_params: Any
@@ -96,10 +98,8 @@ def _make_nets(action_dim: int, network: NetworkConfig, actor_lr: float, critic_
 def init_state(nets: SACNets, key: jax.Array, obs_shape: tuple[int, ...], init_alpha: float = 1.0) -> SACState:
     """Fresh parameters (targets equal to the critics) and optimizer states."""
     k_actor, k_critic = jax.random.split(key)
-    obs = jnp.zeros((1, *obs_shape), jnp.float32)
-    act = jnp.zeros((1, nets.actor.action_dim), jnp.float32)
-    actor_params = nets.actor.init(k_actor, obs)
-    critic_params = nets.critic.init(k_critic, obs, act)
+    actor_params = nets.actor.init(k_actor, obs_shape)
+    critic_params = nets.critic.init(k_critic, obs_shape, nets.actor.action_dim)
     log_alpha = jnp.asarray(math.log(init_alpha), jnp.float32)
     return SACState(
         actor_params=actor_params,
@@ -356,7 +356,7 @@ class SACLearner:
         if self.positive is not None and score >= self.cfg.success_score:
             self.episode.flush_to(self.positive)
         if self.cool_down.on_episode_end(score):
-            self.state = self.state.replace(log_alpha=jnp.asarray(math.log(self.cool_down.alpha_cool), jnp.float32))
+            self.state = self.state._replace(log_alpha=jnp.asarray(math.log(self.cool_down.alpha_cool), jnp.float32))
         if self.update_schedule == "episode":
             self.train(n_steps)
         return self._drain_metrics()
