@@ -83,7 +83,7 @@ def check_no_evaluation(out_dir: Path, option: str = "--out") -> None:
 
 
 def load_policy(run_dir: Path, obs_shape: tuple[int, ...], action_dim: int):
-    """(actor module, parameters) of ``run_dir/policy.msgpack``."""
+    """(actor network, parameters) of ``run_dir/policy.msgpack``."""
     import jax
 
     from sesac.agents.networks import make_actor

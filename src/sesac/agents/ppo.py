@@ -29,7 +29,7 @@ from sesac.config import NetworkConfig, PPOConfig
 
 
 class PPONets(NamedTuple):
-    """Modules and optimizer of a PPO agent (static)."""
+    """Networks and optimizer of a PPO agent (static)."""
 
     actor: Actor
     value: ValueNet
@@ -60,7 +60,7 @@ class PPOBatch(NamedTuple):
 
 @lru_cache(maxsize=32)
 def make_nets(action_dim: int, network: NetworkConfig, c: PPOConfig) -> PPONets:
-    """Modules and optimizer; cached so that the jitted update compiles once per process."""
+    """Networks and optimizer; cached so that the jitted update compiles once per process."""
     return PPONets(
         actor=make_actor(network, action_dim, state_dependent_std=False),
         value=ValueNet(tuple(network.hidden_sizes), network.encoder_channels),

@@ -35,7 +35,7 @@ from sesac.config import AgentConfig, NetworkConfig, SACConfig
 
 
 class SACNets(NamedTuple):
-    """The modules and optimizers of one SAC agent (static: no arrays)."""
+    """The networks and optimizers of one SAC agent (static: no arrays)."""
 
     actor: Actor
     critic: TwinCritic
@@ -66,7 +66,7 @@ class SACState(NamedTuple):
 def make_nets(
     action_dim: int, network: NetworkConfig = NetworkConfig(), sac: SACConfig = SACConfig(), gamma: float = AgentConfig.gamma
 ) -> SACNets:
-    """The modules and Adam optimizers of ``network``'s sizes and ``sac``'s learning rates and tau;
+    """The networks and Adam optimizers of ``network``'s sizes and ``sac``'s learning rates and tau;
     ``sac.target_entropy=None`` means ``-action_dim``.
 
     Equal settings give the very same object, so the jitted update (static in ``nets``) compiles
