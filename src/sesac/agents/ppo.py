@@ -17,7 +17,6 @@ from __future__ import annotations
 from functools import lru_cache, partial
 from typing import Any, NamedTuple
 
-import flax.struct
 import jax
 import jax.numpy as jnp
 import numpy as np
@@ -30,7 +29,7 @@ from sesac.config import NetworkConfig, PPOConfig
 
 
 class PPONets(NamedTuple):
-    """Modules and optimizer of a PPO agent (static)."""
+    """Networks and optimizer of a PPO agent (static)."""
 
     actor: Actor
     value: ValueNet
@@ -41,9 +40,9 @@ class PPONets(NamedTuple):
     normalize_advantages: bool
 
 
-@flax.struct.dataclass
-class PPOState:
-    """Parameters of the actor and the value network, and the optimizer state."""
+class PPOState(NamedTuple):
+    """Parameters of the actor and the value network, and the optimizer state (serialized as
+    the flax dataclass it once was, like :class:`~sesac.agents.sac.SACState`)."""
 
     params: Any
     opt_state: Any
@@ -61,7 +60,7 @@ class PPOBatch(NamedTuple):
 
 @lru_cache(maxsize=32)
 def make_nets(action_dim: int, network: NetworkConfig, c: PPOConfig) -> PPONets:
-    """Modules and optimizer; cached so that the jitted update compiles once per process."""
+    """Networks and optimizer; cached so that the jitted update compiles once per process."""
     return PPONets(
         actor=make_actor(network, action_dim, state_dependent_std=False),
         value=ValueNet(tuple(network.hidden_sizes), network.encoder_channels),
@@ -146,8 +145,7 @@ class PPOLearner:
         self.nets = make_nets(action_dim, agent_cfg.network, c)
         key = jax.random.PRNGKey(seed)
         k_a, k_v, self.key = jax.random.split(key, 3)
-        obs = jnp.zeros((1, *obs_shape), jnp.float32)
-        params = {"actor": self.nets.actor.init(k_a, obs), "value": self.nets.value.init(k_v, obs)}
+        params = {"actor": self.nets.actor.init(k_a, tuple(obs_shape)), "value": self.nets.value.init(k_v, tuple(obs_shape))}
         self.state = PPOState(params, self.nets.opt.init(params))
         self.rng = np.random.default_rng(np.random.SeedSequence([seed, 0x990]))
         # PPO has no cool-down; the hook only counts successes for episodes.csv.
