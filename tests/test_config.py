@@ -90,7 +90,10 @@ def test_mdp_options_reach_the_agent_and_the_env():
                                       "--no-mtcm-success-ends", "--max-time-s", "300"])
     assert (cfg.agent.reward_scale, cfg.agent.shaping_scale) == (0.1, 10.0)
     assert cfg.env_settings == dict(agent_hz=5, sim_hz=120, aircraft="f16", starts="nominal", wind="none",
-                                    angle_encoding="sincos", aspect_angle="2d", success_ends=False, max_time_s=300.0)
+                                    angle_encoding="sincos", aspect_angle="2d", success_ends=False, cone_reward="every",
+                                    max_time_s=300.0)
+    streak = tyro.cli(TrainConfig, args=["--mission", "mtcm", "--mtcm-cone-reward", "streak"])
+    assert streak.env_settings["cone_reward"] == "streak"
     pam = tyro.cli(TrainConfig, args=["--mission", "pam", "--pam-overshoot", "passed", "--method", "ppo",
                                       "--reward-scale", "2"])
     assert pam.env_settings["overshoot"] == "passed" and "max_time_s" not in pam.env_settings

@@ -78,8 +78,8 @@ def test_a_config_yaml_without_the_mdp_options_reads_as_made_without_them(tmp_pa
     write_config(cfg.out, cfg)
     saved = yaml.safe_load((cfg.out / "config.yaml").read_text())
     top = ("angle_encoding", "pam_overshoot", "mtcm_aspect_angle", "mtcm_success_ends", "max_time_s", "reward_scale",
-           "shaping_scale")
-    assert [saved[k] for k in top] == ["raw", "aa", "3d", True, None, None, None]
+           "shaping_scale", "mtcm_cone_reward")
+    assert [saved[k] for k in top] == ["raw", "aa", "3d", True, None, None, None, "every"]
     assert (saved["agent"]["reward_scale"], saved["agent"]["shaping_scale"]) == (1.0, 1.0)
     # As every run before the options wrote it.
     old = {k: v for k, v in saved.items() if k not in top}
@@ -87,7 +87,7 @@ def test_a_config_yaml_without_the_mdp_options_reads_as_made_without_them(tmp_pa
     (cfg.out / "config.yaml").write_text(yaml.safe_dump(old, sort_keys=False))
     assert read_config(cfg.out) == saved
     assert check_config(cfg.out, cfg) == saved and load_train_config(cfg.out) == cfg
-    for name, value in MDP_OPTIONS.items():
+    for name, value in {**MDP_OPTIONS, "mtcm_cone_reward": "streak"}.items():
         with pytest.raises(ConfigMismatchError, match=name):
             check_config(cfg.out, TrainConfig(mission="mtcm", method="sesac-plus", episodes=3, out=cfg.out, **{name: value}))
 

@@ -262,6 +262,7 @@ Wind = Literal["none", "light", "moderate"]
 AngleEncoding = Literal["raw", "sincos"]
 PamOvershoot = Literal["aa", "passed"]
 AspectAngle = Literal["3d", "2d"]
+ConeReward = Literal["every", "streak"]
 
 
 @dataclass(frozen=True)
@@ -315,6 +316,10 @@ class TrainConfig:
     mtcm_success_ends: bool = True
     """MTCM's success (5 cone steps in a row) ends the episode (ours); off, the episode goes on to
     the time limit or a failure, every cone step still paying +100 (a reading; MTCM only)."""
+    mtcm_cone_reward: ConeReward = "every"
+    """MTCM's cone reward: every, +100 on every cone step (the paper's), or streak, a step that
+    breaks a streak short of success takes its +100s back, so only a completed streak pays (a
+    variant against farming the cone; MTCM only, with --mtcm-success-ends)."""
     max_time_s: float | None = None
     """Time limit of an episode [s]; None: the mission's (PAM 120, MTCM 180)."""
     # Method-specific overrides; None keeps the preset's value.
@@ -440,6 +445,10 @@ class TrainConfig:
                 "3d with --mission pam (PAM's AA is the velocity against the line of sight)")
         require(self.mission == "mtcm" or self.mtcm_success_ends, "--mtcm-success-ends", self.mtcm_success_ends,
                 "True with --mission pam (PAM's success always ends the episode)")
+        require(self.mission == "mtcm" or self.mtcm_cone_reward == "every", "--mtcm-cone-reward", self.mtcm_cone_reward,
+                "every with --mission pam (PAM has no cone)")
+        require(self.mtcm_success_ends or self.mtcm_cone_reward == "every", "--mtcm-cone-reward", self.mtcm_cone_reward,
+                "every with --no-mtcm-success-ends (a streak that never ends has no success to keep)")
         if self.max_time_s is not None and preset(self.method).algorithm == "sac":
             # An episode of T steps takes T + 1 buffer slots; a longer one would stop the run midway.
             slots = int(round(self.max_time_s * self.agent_hz)) + 1
@@ -457,7 +466,8 @@ class TrainConfig:
         if self.mission == "pam":
             settings["overshoot"] = self.pam_overshoot
         else:
-            settings.update(aspect_angle=self.mtcm_aspect_angle, success_ends=self.mtcm_success_ends)
+            settings.update(aspect_angle=self.mtcm_aspect_angle, success_ends=self.mtcm_success_ends,
+                            cone_reward=self.mtcm_cone_reward)
         if self.max_time_s is not None:
             settings["max_time_s"] = self.max_time_s
         return settings

@@ -120,6 +120,7 @@ ADDED_SETTINGS = {
     # The MDP options: the runs before them flew our readings at the missions' time limits, and
     # trained on the environment's rewards.
     "angle_encoding": "raw", "pam_overshoot": "aa", "mtcm_aspect_angle": "3d", "mtcm_success_ends": True,
+    "mtcm_cone_reward": "every",
     "max_time_s": None, "reward_scale": None, "shaping_scale": None,
 }
 """Settings newer than some run folders, with the value a folder without them was made with."""

@@ -170,7 +170,7 @@ def train(
     learner = make_learner(
         agent_cfg, obs_shape, int(np.prod(env.action_space.shape)), cfg.seed,
         update_schedule=cfg.update_schedule, learning_starts=cfg.learning_starts, mission=cfg.mission,
-        success_ends=cfg.mtcm_success_ends,
+        success_ends=cfg.mtcm_success_ends, cone_reward=cfg.mtcm_cone_reward,
     )
     schedule = Schedule.for_mission(cfg.mission, agent_cfg.curriculum)
     if agent_cfg.stepwise_curriculum:

@@ -233,3 +233,49 @@ def test_mtcm_failure_after_the_success_still_ends_the_episode_and_it_stays_a_su
     _, _, terminated, _, info = goes_on.step(ZERO)
     assert terminated and info["is_success"] and info["failure"] == "ground" and info["reward/failure"] == -100.0
     assert info["reward/cone"] == 100.0 and info["relabel"][5] == 1.0
+
+
+# --- MTCM's cone reward: every cone step (the paper's) or only a completed streak ------------------
+
+
+def test_mtcm_streak_cone_reward_takes_back_a_broken_streak():
+    from tests.envs.test_rules import mtcm_env
+
+    # 3 cone steps 2 km behind, 2 steps out at 3 km, 5 cone steps again: a success at the 10th step.
+    behind = [2000.0] * 4 + [3000.0] * 2 + [2000.0] * 6
+    cones = {}
+    for rule in ("every", "streak"):
+        env = mtcm_env(behind, 12, MtcmConfig(cone_reward=rule))
+        cones[rule] = []
+        for _ in range(10):
+            _, _, terminated, _, info = env.step(ZERO)
+            cones[rule].append(info["reward/cone"])
+        assert terminated and info["is_success"]
+    assert cones["every"] == [100.0] * 3 + [0.0] * 2 + [100.0] * 5
+    assert cones["streak"] == [100.0] * 3 + [-300.0, 0.0] + [100.0] * 5
+    assert sum(cones["streak"]) == 500.0  # only the completed streak pays
+
+
+def test_mtcm_streak_cone_reward_relabels_a_broken_streak_from_the_window():
+    from sesac.agents.relabel import for_mission
+    from sesac.envs.criteria import MtcmCriterion
+
+    relabeler = for_mission("mtcm", 5, cone_reward="streak")
+    crit = relabeler.criterion_vector(MtcmCriterion(distance_km=3.5, angle_deg=45.0)).astype(np.float64)
+    step = lambda d: [0.0, 0.0, d, np.radians(30.0), np.radians(30.0), 0.0]  # noqa: E731
+    # In, in, out, in, in, in, in, out: the third step breaks a streak of 2, the last one of 4.
+    records = np.array([step(3.0), step(3.0), step(4.0), step(3.0), step(3.0), step(3.0), step(3.0), step(4.0)])
+    history, valid = relabeler.gather(records, np.arange(8), np.arange(8))
+    rewards, terminated = relabeler.judge(history, valid, crit)
+    assert rewards.tolist() == [100.0, 100.0, -200.0, 100.0, 100.0, 100.0, 100.0, -400.0]
+    assert not terminated.any()
+    # A streak is taken back only up to the episode's start (valid), not beyond it.
+    history, valid = relabeler.gather(records[:3], np.arange(3), np.array([2]))
+    assert relabeler.judge(history, valid, crit)[0].tolist() == [-200.0]
+
+
+def test_mtcm_streak_cone_reward_needs_a_success_that_ends_the_episode():
+    with pytest.raises(ValueError, match="cone_reward"):
+        MtcmConfig(cone_reward="streak", success_ends=False)
+    with pytest.raises(ValueError, match="cone_reward"):
+        MtcmConfig(cone_reward="sometimes")

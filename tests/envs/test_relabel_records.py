@@ -24,13 +24,15 @@ from sesac.pilots import PursuitPilot
      ("pam", PamCriterion(radius_km=2.0), {"overshoot": "passed"}), ("pam", PamCriterion(), {"overshoot": "passed"}),
      ("mtcm", MtcmCriterion(), {"aspect_angle": "2d"}),
      ("mtcm", MtcmCriterion(distance_km=3.5, angle_deg=45.0), {"success_ends": False}),
-     ("mtcm", MtcmCriterion(), {"success_ends": False, "aspect_angle": "2d"})],
+     ("mtcm", MtcmCriterion(), {"success_ends": False, "aspect_angle": "2d"}),
+     ("mtcm", MtcmCriterion(), {"cone_reward": "streak"}),
+     ("mtcm", MtcmCriterion(distance_km=3.5, angle_deg=45.0), {"cone_reward": "streak"})],
     ids=lambda x: ",".join(f"{k}={v}" for k, v in x.items()) if isinstance(x, dict) else None,
 )
 def test_records_judged_under_the_flown_criterion_give_the_env_reward(mission, criterion, options):
     env = sesac.envs.make(mission, **options)
     env.unwrapped.set_criterion(criterion)
-    relabeler = for_mission(mission, 5, options.get("success_ends", True))
+    relabeler = for_mission(mission, 5, options.get("success_ends", True), cone_reward=options.get("cone_reward", "every"))
     crit = relabeler.criterion_vector(criterion).astype(np.float64)
     pilot = PursuitPilot(mission)
     obs, info = env.reset(seed=0)

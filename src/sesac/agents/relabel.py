@@ -34,6 +34,7 @@ class Relabeler(NamedTuple):
     history: int
     success_ends: bool = True
     reward: RewardScale = RewardScale()
+    cone_reward: str = "every"
 
     def criterion_vector(self, criterion) -> np.ndarray:
         """The criterion as the float32 vector :meth:`judge` reads (PAM: radius; MTCM: distance, angle)."""
@@ -50,7 +51,8 @@ class Relabeler(NamedTuple):
         scale, shaping = (self.reward.scale, self.reward.shaping) if scaled else (1.0, 1.0)
         if self.mission == "pam":
             return pam_relabel(history[..., -1, :], criterion[0], xp, scale, shaping)
-        return mtcm_relabel(history, valid, criterion[0], criterion[1], xp, self.success_ends, scale, shaping)
+        return mtcm_relabel(history, valid, criterion[0], criterion[1], xp, self.success_ends, scale, shaping,
+                            self.cone_reward)
 
     def gather(self, records, pos, slots, xp=np):
         """(history, valid) of the transitions at ``slots`` of a buffer's ring (records per slot,
@@ -73,10 +75,10 @@ class Relabeler(NamedTuple):
 
 
 def for_mission(mission: str, hold_steps: int = MtcmCriterion.hold_steps, success_ends: bool = True,
-                reward: RewardScale = RewardScale()) -> Relabeler:
+                reward: RewardScale = RewardScale(), cone_reward: str = "every") -> Relabeler:
     """The relabeler of ``mission`` ("pam" or "mtcm"; MTCM's streak of ``hold_steps``, and whether
     its success ends the episode, as the environment's ``success_ends``; PAM's always does), its
-    batches' rewards scaled as ``reward`` says.
+    batches' rewards scaled as ``reward`` says, its cone paid as the environment's ``cone_reward``.
 
     The records suffice under every environment option: each step's failure is recorded as the
     environment's overshoot and AA readings judged it, and neither depends on the criterion."""
@@ -85,5 +87,5 @@ def for_mission(mission: str, hold_steps: int = MtcmCriterion.hold_steps, succes
             raise ValueError("PAM's success always ends the episode (success_ends=False is MTCM's option)")
         return Relabeler("pam", PAM_RELABEL_FIELDS, 1, True, reward)
     if mission == "mtcm":
-        return Relabeler("mtcm", MTCM_RELABEL_FIELDS, int(hold_steps), bool(success_ends), reward)
+        return Relabeler("mtcm", MTCM_RELABEL_FIELDS, int(hold_steps), bool(success_ends), reward, cone_reward)
     raise ValueError(f"no relabeling for mission {mission!r}")

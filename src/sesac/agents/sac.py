@@ -279,12 +279,12 @@ class SACLearner:
     with ``update_schedule="episode"`` (Algorithm 1) as many as the episode had steps after it ends,
     with ``"step"`` one after every step; none before ``learning_starts`` environment steps.
     ``success_ends``: whether the mission's success ends an episode (MTCM's environment option),
-    which a relabeling learner's judgement follows.
+    which a relabeling learner's judgement follows, as it does ``cone_reward`` (MTCM's option).
     """
 
     def __init__(self, agent_cfg, obs_shape: tuple[int, int], action_dim: int, seed: int, *,
                  update_schedule: str = "episode", learning_starts: int = 1000, mission: str = "pam",
-                 success_ends: bool = True) -> None:
+                 success_ends: bool = True, cone_reward: str = "every") -> None:
         sac_cfg = agent_cfg.sac
         self.cfg = agent_cfg
         self.update_schedule = update_schedule
@@ -296,7 +296,7 @@ class SACLearner:
         self.rng = np.random.default_rng(np.random.SeedSequence([seed, 0x5AC]))
         window, frame_dim = obs_shape
         reward = RewardScale(agent_cfg.reward_scale, agent_cfg.shaping_scale)
-        self.relabeler = (for_mission(mission, agent_cfg.curriculum.mtcm.hold_steps, success_ends, reward)
+        self.relabeler = (for_mission(mission, agent_cfg.curriculum.mtcm.hold_steps, success_ends, reward, cone_reward)
                           if sac_cfg.relabel else None)
         shape = dict(window=window, frame_dim=frame_dim, action_dim=action_dim,
                      relabel_dim=len(self.relabeler.fields) if self.relabeler else 0)

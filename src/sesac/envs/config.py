@@ -126,6 +126,10 @@ class MtcmConfig(FlightConfig):
     success_ends: bool = True
     """the success (hold_steps cone steps in a row) ends the episode (ours); False: the episode goes
     on to the time limit or a failure, every cone step still earning +100 (a reading)"""
+    cone_reward: str = "every"
+    """"every": +100 on every step in the cone (the paper's); "streak": +100 a cone step, and a
+    step that breaks a streak short of success takes its +100s back, so that only a completed
+    streak pays (a variant, not the paper: against farming the cone; needs success_ends)"""
 
     @property
     def nominal_start(self) -> ChaseStart:
@@ -153,6 +157,10 @@ class MtcmConfig(FlightConfig):
             raise ValueError(f"target_turn must be 'left' or 'right', got {self.target_turn!r}")
         if self.aspect_angle not in ("3d", "2d"):
             raise ValueError(f"aspect_angle must be '3d' or '2d', got {self.aspect_angle!r}")
+        if self.cone_reward not in ("every", "streak"):
+            raise ValueError(f"cone_reward must be 'every' or 'streak', got {self.cone_reward!r}")
+        if self.cone_reward == "streak" and not self.success_ends:
+            raise ValueError("cone_reward='streak' needs success_ends=True (a streak that never ends has no success to keep)")
         if not self.starts.fixed:
             self.starts.check(self.nominal_start, self.altitude_floor_km)
 

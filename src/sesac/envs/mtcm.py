@@ -63,6 +63,7 @@ class TargetChaseEnv(FlightEnv):
         super().__init__(config, simulation, render_mode, **settings)
         self._success_ends = self.config.success_ends
         self._horizontal_aa = self.config.aspect_angle == "2d"
+        self._streak_cone = self.config.cone_reward == "streak"
 
     def _make_target(self, start: ChaseStart) -> CirclingTarget:
         bearing_deg = self.config.initial.heading_deg
@@ -89,11 +90,16 @@ class TargetChaseEnv(FlightEnv):
         self, previous: RelativeGeometry, geometry: RelativeGeometry, previous_pos: tuple, state: AircraftState
     ) -> tuple[dict[str, float], bool, str]:
         inside = in_chase_cone(geometry.distance_km, geometry.aa_rad, geometry.hca_rad, self._criterion)
+        broken = self._hold
         self._hold = self._hold + 1 if inside else 0
+        if inside:
+            cone = MTCM_CONE_REWARD
+        else:  # "streak": a broken streak gives its cone rewards back
+            cone = -MTCM_CONE_REWARD * broken if self._streak_cone else 0.0
         terms = {
             "distance": distance_reward(previous.distance_km, geometry.distance_km),
             "los": los_reward(geometry.los_pitch_rad, state.pitch_rad, geometry.los_heading_rad, state.heading_rad),
-            "cone": MTCM_CONE_REWARD if inside else 0.0,
+            "cone": cone,
             "failure": 0.0,
         }
         return terms, self._hold >= self._criterion.hold_steps, ""

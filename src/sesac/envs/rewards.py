@@ -108,7 +108,8 @@ infinite for a diverged step), and 1.0 when it fails unless it is a success. The
 is rebuilt from the last ``hold_steps`` records."""
 
 
-def mtcm_relabel(history, valid, distance_km, angle_rad, xp=np, success_ends=True, scale=1.0, shaping_scale=1.0):
+def mtcm_relabel(history, valid, distance_km, angle_rad, xp=np, success_ends=True, scale=1.0, shaping_scale=1.0,
+                 cone_reward="every"):
     """(reward, terminated) of MTCM steps under the cone (``distance_km``, ``angle_rad``).
 
     ``history[..., j, k]``: field k of :data:`MTCM_RELABEL_FIELDS` of the step and the
@@ -117,7 +118,9 @@ def mtcm_relabel(history, valid, distance_km, angle_rad, xp=np, success_ends=Tru
     (the episode's end) once the last ``hold_steps`` steps are all in it, −100 and the end for a
     failing step that is not a success. With ``success_ends=False`` (the environment's option) a
     success ends nothing and spares no failure: only a failing step ends the episode. ``scale``
-    and ``shaping_scale``: as :func:`pam_relabel`'s.
+    and ``shaping_scale``: as :func:`pam_relabel`'s. ``cone_reward="streak"`` (the environment's
+    option): a step out of the cone takes back the +100s of the streak it breaks, the in-cone
+    steps just before it (fewer than ``hold_steps``, since a full streak ended the episode).
     """
     inside = (history[..., 2] < distance_km) & (history[..., 3] < angle_rad) & (history[..., 4] < angle_rad) & valid
     now = history[..., -1, :]
@@ -126,7 +129,12 @@ def mtcm_relabel(history, valid, distance_km, angle_rad, xp=np, success_ends=Tru
         fail = (now[..., 5] > 0.5) & ~success
     else:
         fail = now[..., 5] > 0.5
-    cone = xp.where(inside[..., -1], MTCM_CONE_REWARD, 0.0)
+    if cone_reward == "streak":
+        before = inside[..., :-1][..., ::-1]  # the steps before this one, newest first
+        broken = xp.sum(xp.cumprod(before.astype(history.dtype), axis=-1), axis=-1)
+        cone = xp.where(inside[..., -1], MTCM_CONE_REWARD, -MTCM_CONE_REWARD * broken)
+    else:
+        cone = xp.where(inside[..., -1], MTCM_CONE_REWARD, 0.0)
     if scale == 1.0 and shaping_scale == 1.0:
         reward = now[..., 0] + now[..., 1] + cone + xp.where(fail, FAILURE_REWARD, 0.0)
     else:

@@ -76,6 +76,8 @@ class CompareArgs:
     """MTCM's AA: 3d (ours) or 2d (see ``sesac train --mtcm-aspect-angle``)."""
     mtcm_success_ends: bool = True
     """MTCM's success ends the episode (ours), or it goes on (see ``sesac train --mtcm-success-ends``)."""
+    mtcm_cone_reward: Literal["every", "streak"] = "every"
+    """MTCM's cone reward: every (the paper's) or streak (see ``sesac train --mtcm-cone-reward``)."""
     max_time_s: float | None = None
     """Time limit of an episode [s]; None: the mission's (PAM 120, MTCM 180)."""
     reward_scale: float | None = None
@@ -150,7 +152,7 @@ class Grid:
         )
 
 
-TRAIN_OPTIONS = ("angle_encoding", "pam_overshoot", "mtcm_aspect_angle", "mtcm_success_ends", "max_time_s",
+TRAIN_OPTIONS = ("angle_encoding", "pam_overshoot", "mtcm_aspect_angle", "mtcm_success_ends", "mtcm_cone_reward", "max_time_s",
                  "reward_scale", "shaping_scale")
 """The settings of ``sesac compare`` that pass unchanged to every run's ``TrainConfig`` (PPO's too)."""
 
