@@ -80,6 +80,10 @@ class SACConfig:
     """alpha_cool: the fixed temperature after the cool-down (Table 4)."""
     cool_down_mode: CoolDownMode = "cumulative"
     """Count every success (Algorithm 1) or only an unbroken run of them (the paper's text)."""
+    critic_lr_final: float | None = None
+    """Adam learning rate of the critics once N_s episodes have reached R_s under the final goal
+    (None: critic_lr throughout, the paper; a variant: a fast critic while the curriculum moves,
+    a slow one to hold the final goal)."""
     relabel: bool = False
     """Judge stored steps again under the criterion in force when a batch is drawn, and drop
     positive-buffer episodes that no longer reach R_s at each level-up (not in the paper: it
@@ -344,6 +348,9 @@ class TrainConfig:
     success, cone and failure rewards (a variant; the score stays the paper's)."""
     cool_down_threshold: int | None = None
     """Override: N_s."""
+    critic_lr_final: float | None = None
+    """Override: the critics' learning rate once N_s episodes have reached R_s under the final goal
+    (a variant, not the paper; SAC family)."""
     alpha_cool: float | None = None
     """Override: alpha_cool."""
     cool_down_mode: CoolDownMode | None = None
@@ -376,6 +383,7 @@ class TrainConfig:
                 "batch_size",
                 "tau",
                 "cool_down_threshold",
+                "critic_lr_final",
                 "alpha_cool",
                 "cool_down_mode",
                 "positive_reset_on_level_up",
@@ -420,6 +428,7 @@ class TrainConfig:
             ("--gamma", self.gamma, lambda x: 0.0 <= x < 1.0, "in [0, 1)"),
             ("--actor-lr", self.actor_lr, lambda x: x > 0.0 and finite(x), "a positive number"),
             ("--critic-lr", self.critic_lr, lambda x: x > 0.0 and finite(x), "a positive number"),
+            ("--critic-lr-final", self.critic_lr_final, lambda x: x > 0.0 and finite(x), "a positive number"),
             ("--batch-size", self.batch_size, lambda x: x >= 1, "at least 1"),
             ("--tau", self.tau, lambda x: 0.0 < x <= 1.0, "in (0, 1]"),
             ("--success-score", self.success_score, finite, "a finite number"),
@@ -436,6 +445,8 @@ class TrainConfig:
                 require(ok(value), option, value, allowed)
         if self.relabel:
             require(self.method != "ppo", "--relabel", self.method, "used with a SAC-family method (PPO keeps no buffer)")
+        if self.critic_lr_final is not None:
+            require(self.method != "ppo", "--critic-lr-final", self.method, "used with a SAC-family method (PPO has no Q critic)")
         if self.critic_layer_norm:
             require(self.method != "ppo", "--critic-layer-norm", self.method, "used with a SAC-family method (PPO has no Q critic)")
         # A mission's reading given for the other mission would do nothing: say so.

@@ -121,7 +121,7 @@ ADDED_SETTINGS = {
     # trained on the environment's rewards.
     "angle_encoding": "raw", "pam_overshoot": "aa", "mtcm_aspect_angle": "3d", "mtcm_success_ends": True,
     "mtcm_cone_reward": "every",
-    "max_time_s": None, "reward_scale": None, "shaping_scale": None,
+    "max_time_s": None, "reward_scale": None, "shaping_scale": None, "critic_lr_final": None,
 }
 """Settings newer than some run folders, with the value a folder without them was made with."""
 
@@ -131,7 +131,7 @@ ADDED_NETWORK_SETTINGS = {"critic_layer_norm": False}
 ADDED_AGENT_SETTINGS = {"reward_scale": 1.0, "shaping_scale": 1.0}
 """The same for the ``agent`` section."""
 
-ADDED_SAC_SETTINGS = {"relabel": False, "positive_reset_on_level_up": False}
+ADDED_SAC_SETTINGS = {"relabel": False, "positive_reset_on_level_up": False, "critic_lr_final": None}
 """The same for the ``agent.sac`` section (results/grid was made before either)."""
 
 

@@ -287,6 +287,7 @@ def _run_episode(env, learner, curriculum: StepwiseCurriculum, cfg: TrainConfig,
     episodes.csv row (less wall time)."""
     level, criterion, final_goal = curriculum.level, curriculum.criterion, curriculum.is_final
     learner.set_criterion(criterion)
+    learner.set_final_goal(final_goal)
     # What the learner trains on; the score below stays the environment's (the paper's units).
     to_learner = RewardScale(learner.cfg.reward_scale, learner.cfg.shaping_scale)
 

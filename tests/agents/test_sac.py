@@ -197,3 +197,36 @@ def test_learner_checkpoint_round_trip(tmp_path):
     la, lb = (jax.tree_util.tree_leaves(x.state) for x in (a, b))
     assert all(np.array_equal(x, y) for x, y in zip(la, lb))
     assert math.isfinite(a.alpha)
+
+
+def test_critic_lr_final_slows_the_critic_after_n_s_successes_at_the_final_goal(tmp_path):
+    learner = _learner("sac-pc", critic_lr_final=1e-4, cool_down_threshold=3)
+    fast = learner.nets
+    assert learner._final_nets is not None and learner._final_nets != fast
+    learner.set_final_goal(False)
+    for k in range(4):  # successes under an easier goal do not count
+        _episode(learner, [100.0] * 4 + [400.0], tag=0.1 * k)
+    assert learner.final_goal_successes == 0 and learner.nets is fast
+    learner.set_final_goal(True)
+    for k in range(2):
+        _episode(learner, [100.0] * 4 + [400.0], tag=0.5)
+    _episode(learner, [-100.0], tag=0.6)  # a failure at the final goal counts nothing
+    assert learner.final_goal_successes == 2 and learner.nets is fast
+    _episode(learner, [100.0] * 4 + [400.0], tag=0.7)
+    assert learner.final_goal_successes == 3 and learner.nets is learner._final_nets
+    # Adam's state is the same structure under either rate: the step with the slow critic runs.
+    _episode(learner, [100.0] * 5, tag=0.8)
+    # A checkpoint restores the count, and with it the slow critic.
+    arrays, meta = learner.checkpoint()
+    fresh = _learner("sac-pc", critic_lr_final=1e-4, cool_down_threshold=3)
+    fresh.restore(arrays, meta)
+    assert fresh.final_goal_successes == 4 and fresh.nets is fresh._final_nets
+    # Without the option nothing changes.
+    plain = _learner("sac-pc")
+    assert plain._final_nets is None
+    _episode(plain, [100.0] * 4 + [400.0], tag=0.1)
+    assert plain.final_goal_successes == 1 and plain.nets is make_plain_nets(plain)
+
+
+def make_plain_nets(learner):
+    return sac.make_nets(4, learner.cfg.network, learner.cfg.sac, learner.cfg.gamma)

@@ -188,6 +188,9 @@ class PPOLearner:
     def set_criterion(self, criterion) -> None:
         """PPO learns from its rollouts' rewards as flown: the criterion is not its concern."""
 
+    def set_final_goal(self, final_goal: bool) -> None:
+        """PPO has no schedule that follows the curriculum."""
+
     def on_level_up(self, criterion=None) -> None:
         """PPO keeps no buffer across rollouts: nothing to do when the criterion tightens."""
 

@@ -15,6 +15,7 @@ the stateful part the training loop drives.
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from functools import lru_cache, partial
 from typing import Any, NamedTuple
@@ -290,6 +291,12 @@ class SACLearner:
         self.update_schedule = update_schedule
         self.learning_starts = int(learning_starts)
         self.nets = make_nets(action_dim, agent_cfg.network, sac_cfg, agent_cfg.gamma)
+        # critic_lr_final: the same networks with a slower critic Adam (its state carries over:
+        # Adam's moments do not depend on the learning rate), swapped in by end_episode.
+        self._final_nets = (make_nets(action_dim, agent_cfg.network, dataclasses.replace(sac_cfg, critic_lr=sac_cfg.critic_lr_final),
+                                      agent_cfg.gamma) if sac_cfg.critic_lr_final is not None else None)
+        self.final_goal = True  # the training loop says, before each episode (set_final_goal)
+        self.final_goal_successes = 0
         key = jax.random.PRNGKey(seed)
         init_key, self.key = jax.random.split(key)
         self.state = init_state(self.nets, init_key, tuple(obs_shape), sac_cfg.init_alpha)
@@ -366,9 +373,21 @@ class SACLearner:
             self.episode.flush_to(self.positive)
         if self.cool_down.on_episode_end(score):
             self.state = self.state._replace(log_alpha=jnp.asarray(math.log(self.cool_down.alpha_cool), jnp.float32))
+        if self.final_goal and score >= self.cfg.success_score:
+            self.final_goal_successes += 1
+            self._maybe_slow_critic()
         if self.update_schedule == "episode":
             self.train(n_steps)
         return self._drain_metrics()
+
+    def set_final_goal(self, final_goal: bool) -> None:
+        """Whether the next episode flies under the final goal (the training loop calls it before
+        every episode); ``critic_lr_final`` counts its successes."""
+        self.final_goal = bool(final_goal)
+
+    def _maybe_slow_critic(self) -> None:
+        if self._final_nets is not None and self.final_goal_successes >= self.cfg.sac.cool_down_threshold:
+            self.nets = self._final_nets
 
     def set_criterion(self, criterion) -> None:
         """The success criterion in force (the training loop calls it before every episode)."""
@@ -453,6 +472,7 @@ class SACLearner:
     def checkpoint(self) -> tuple[dict[str, np.ndarray], dict[str, Any]]:
         """(arrays, plain values) that restore the learner exactly."""
         arrays, meta = core_checkpoint(self)
+        meta["final_goal_successes"] = self.final_goal_successes
         for name, buf in (("replay", self.replay), ("positive", self.positive)):
             if buf is not None:
                 arrays.update({f"{name}/{k}": v for k, v in buf.state_dict().items()})
@@ -461,6 +481,8 @@ class SACLearner:
     def restore(self, arrays: dict[str, np.ndarray], meta: dict[str, Any]) -> None:
         """Undo :meth:`checkpoint`."""
         core_restore(self, arrays, meta)
+        self.final_goal_successes = int(meta.get("final_goal_successes", 0))  # 0: a checkpoint from before
+        self._maybe_slow_critic()
         for name, buf in (("replay", self.replay), ("positive", self.positive)):
             if buf is not None:
                 buf.load_state_dict({k.split("/", 1)[1]: v for k, v in arrays.items() if k.startswith(name + "/")})
