@@ -16,6 +16,23 @@ from sesac.envs.criteria import MtcmCriterion, PamCriterion
 from sesac.pilots import PursuitPilot
 
 
+def _fly_and_judge(env, mission, relabeler, crit, scaled=False):
+    """Fly the scripted pilot from seed 0 to the episode's end; per step yield the env's reward,
+    termination and info, and the relabeler's reward and termination of the step's record."""
+    pilot = PursuitPilot(mission)
+    obs, info = env.reset(seed=0)
+    records = []
+    while True:
+        obs, reward, terminated, truncated, info = env.step(pilot.act(obs, info))
+        records.append(info["relabel"])
+        history, valid = relabeler.gather(np.asarray(records, np.float64), np.arange(len(records)),
+                                          np.array([len(records) - 1]))
+        r, t = relabeler.judge(history, valid, crit, scaled=scaled)
+        yield reward, terminated, info, float(r[0]), bool(t[0])
+        if terminated or truncated:
+            return
+
+
 @pytest.mark.parametrize(
     ("mission", "criterion", "options"),
     [("pam", PamCriterion(radius_km=2.0), {}), ("pam", PamCriterion(), {}), ("mtcm", MtcmCriterion(), {}),
@@ -34,18 +51,8 @@ def test_records_judged_under_the_flown_criterion_give_the_env_reward(mission, c
     env.unwrapped.set_criterion(criterion)
     relabeler = for_mission(mission, 5, options.get("success_ends", True), cone_reward=options.get("cone_reward", "every"))
     crit = relabeler.criterion_vector(criterion).astype(np.float64)
-    pilot = PursuitPilot(mission)
-    obs, info = env.reset(seed=0)
-    records, steps = [], 0
-    while True:
-        obs, reward, terminated, truncated, info = env.step(pilot.act(obs, info))
-        records.append(info["relabel"])
-        history, valid = relabeler.gather(np.asarray(records, np.float64), np.arange(len(records)), np.array([steps]))
-        r, t = relabeler.judge(history, valid, crit)
-        assert float(r[0]) == pytest.approx(reward, abs=1e-6) and bool(t[0]) == terminated, steps
-        steps += 1
-        if terminated or truncated:
-            break
+    for steps, (reward, terminated, info, r, t) in enumerate(_fly_and_judge(env, mission, relabeler, crit)):
+        assert r == pytest.approx(reward, abs=1e-6) and t == terminated, steps
     assert info["is_success"]  # the scripted pilot succeeds, so the success branch was checked too
     env.close()
 
@@ -59,17 +66,7 @@ def test_records_judged_in_the_learners_scale_give_the_scaled_env_reward(mission
     criterion = env.unwrapped.criterion
     relabeler = for_mission(mission, 5, options.get("success_ends", True), scale)
     crit = relabeler.criterion_vector(criterion).astype(np.float64)
-    pilot = PursuitPilot(mission)
-    obs, info = env.reset(seed=0)
-    records, steps = [], 0
-    while True:
-        obs, reward, terminated, truncated, info = env.step(pilot.act(obs, info))
-        records.append(info["relabel"])
-        history, valid = relabeler.gather(np.asarray(records, np.float64), np.arange(len(records)), np.array([steps]))
-        r, t = relabeler.judge(history, valid, crit, scaled=True)
-        assert float(r[0]) == pytest.approx(scale.of_step(reward, info), abs=1e-8) and bool(t[0]) == terminated, steps
-        steps += 1
-        if terminated or truncated:
-            break
+    for steps, (reward, terminated, info, r, t) in enumerate(_fly_and_judge(env, mission, relabeler, crit, scaled=True)):
+        assert r == pytest.approx(scale.of_step(reward, info), abs=1e-8) and t == terminated, steps
     assert info["is_success"]
     env.close()

@@ -293,8 +293,10 @@ class SACLearner:
         self.nets = make_nets(action_dim, agent_cfg.network, sac_cfg, agent_cfg.gamma)
         # critic_lr_final: the same networks with a slower critic Adam (its state carries over:
         # Adam's moments do not depend on the learning rate), swapped in by end_episode.
-        self._final_nets = (make_nets(action_dim, agent_cfg.network, dataclasses.replace(sac_cfg, critic_lr=sac_cfg.critic_lr_final),
-                                      agent_cfg.gamma) if sac_cfg.critic_lr_final is not None else None)
+        self._final_nets = None
+        if sac_cfg.critic_lr_final is not None:
+            slow = dataclasses.replace(sac_cfg, critic_lr=sac_cfg.critic_lr_final)
+            self._final_nets = make_nets(action_dim, agent_cfg.network, slow, agent_cfg.gamma)
         self.final_goal = True  # the training loop says, before each episode (set_final_goal)
         self.final_goal_successes = 0
         key = jax.random.PRNGKey(seed)

@@ -23,6 +23,8 @@ from pathlib import Path
 
 import numpy as np
 
+from sesac.run_folder import CONFIG_FILE, SUMMARY_FILE, config_value, read_config, read_summary
+
 ROLLING = 100
 """Episodes of the rolling success rate in the figure."""
 
@@ -59,12 +61,7 @@ def _float(v: str) -> float | None:
 
 
 def _seed(run: Path) -> int | None:
-    cfg = run / "config.yaml"
-    if cfg.exists():
-        for line in cfg.read_text().splitlines():
-            if line.startswith("seed:"):
-                return int(line.split(":", 1)[1])
-    return None
+    return config_value(read_config(run), "seed") if (run / CONFIG_FILE).exists() else None
 
 
 def run_row(run: str | Path) -> RunRow:
@@ -79,7 +76,7 @@ def run_row(run: str | Path) -> RunRow:
     if losses:
         median = float(np.median(losses))
         spikes = sum(x > SPIKE_FACTOR * median for x in losses) if median > 0 else 0
-    summary = json.loads((run / "summary.json").read_text()) if (run / "summary.json").exists() else None
+    summary = read_summary(run) if (run / SUMMARY_FILE).exists() else None
     policy = "–"
     ev = run / "eval" / "results.json"
     if ev.exists():
