@@ -78,6 +78,8 @@ CASES = [
     # sesac evaluate
     (["evaluate", DIR, "--episodes", "0"], "--episodes", "at least 1"),
     (["evaluate", DIR, "--seed", "-1"], "--seed", "at least 0"),
+    (["evaluate", DIR, "--action-noise", "-0.1"], "--action-noise", "at least 0"),
+    (["evaluate", DIR, "--action-noise", "1", "--suite", "randomized"], "--action-noise", "with --suite"),
     (["evaluate", MISSING], "RUN", "config.yaml"),
     (["evaluate"], "RUN", "missing"),
     # sesac compare

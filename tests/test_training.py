@@ -186,6 +186,21 @@ def test_evaluate_writes_plot_and_acmi(tmp_path):
         assert (cfg.out / "eval" / "episode.acmi").stat().st_size > 0
 
 
+def test_evaluate_samples_actions_with_a_scaled_std_when_asked(tmp_path):
+    cfg = cfg_for(tmp_path, episodes=2)
+    train(cfg, env=toy())
+
+    def scores(noise, seed, name):
+        return evaluate(cfg.out, episodes=3, seed=seed, env=toy(), out=tmp_path / name, action_noise=noise)["scores"]
+
+    deterministic = scores(0.0, 0, "d0")  # the seed gives the starts: the same three for each
+    sampled = scores(1.0, 0, "s0")
+    assert scores(1.0, 0, "s0b") == sampled  # the draws are seeded too
+    assert all(s != d for s, d in zip(sampled, deterministic))
+    assert scores(1e-6, 0, "tiny") == pytest.approx(deterministic, abs=1e-3)
+    assert json.loads((tmp_path / "s0" / "results.json").read_text())["action_noise"] == 1.0
+
+
 def test_first_convergent_episode_reads_eq7_as_documented():
     rs = 490.0
     assert first_convergent_episode(np.full(50, 500.0), success_score=rs) is None  # fewer than 51 episodes

@@ -1,12 +1,15 @@
 """``sesac evaluate``: fly a run's final policy.
 
 :func:`evaluate` flies a run's final policy deterministically (``tanh`` of the mean) under the
-final goal and writes a trajectory plot and a Tacview ACMI file of its first episode.
+final goal and writes a trajectory plot and a Tacview ACMI file of its first episode. With
+``action_noise`` it samples instead, the policy's own standard deviation scaled by it: 1 flies as
+training does, and a small scale asks whether the flight survives small perturbations.
 """
 
 from __future__ import annotations
 
 import dataclasses
+import itertools
 import json
 from dataclasses import dataclass
 from pathlib import Path
@@ -34,6 +37,9 @@ class EvaluateArgs:
     """Where to write the results (default RUN/eval); a folder that holds an evaluation is refused."""
     force: bool = False
     """Overwrite the evaluation already in the output folder."""
+    action_noise: float = 0.0
+    """Sample the actions, with the policy's own std times this (0: tanh of the mean, deterministic;
+    1: as in training; 0.1: is the flight robust to small perturbations?)."""
     suite: Literal["nominal", "randomized", "wind"] | None = None
     """Fly a held-out suite of starts (sesac.suites; --seed plays no part) instead of the nominal start; the files go to RUN/eval/suite-<name> unless --out."""
 
@@ -41,6 +47,10 @@ class EvaluateArgs:
         """Range checks, each a one-line ValueError naming the option (sesac.checks)."""
         require(self.episodes >= 1, "--episodes", self.episodes, "at least 1")
         require(self.seed >= 0, "--seed", self.seed, "at least 0 (NumPy seeds are non-negative)")
+        require(self.action_noise >= 0.0 and np.isfinite(self.action_noise), "--action-noise", self.action_noise,
+                "a finite number at least 0")
+        require(self.suite is None or self.action_noise == 0.0, "--action-noise", self.action_noise,
+                "0 with --suite (the suites fly the deterministic policy)")
 
     def validate(self) -> None:
         """Checks of the run folder and the output folder; ``sesac evaluate`` runs them first."""
@@ -94,24 +104,40 @@ def load_policy(run_dir: Path, obs_shape: tuple[int, ...], action_dim: int):
     return actor, read_policy(run_dir, template)
 
 
-def policy_pilot(run_dir: Path, env):
+def policy_pilot(run_dir: Path, env, action_noise: float = 0.0, seed: int = 0):
     """``(act, to_env)`` of a run's final policy for :func:`sesac.rollout.rollout`: the action is
-    ``tanh`` of the actor's mean (deterministic), mapped onto the env's action box."""
+    ``tanh`` of the actor's mean (deterministic), mapped onto the env's action box. With
+    ``action_noise`` > 0 it is ``tanh(mean + action_noise * std * N(0, 1))``, the draws seeded by
+    ``seed``."""
     import jax
     import jax.numpy as jnp
 
     from sesac.agents.networks import to_env_action
 
     actor, params = load_policy(run_dir, env.observation_space.shape, int(np.prod(env.action_space.shape)))
-    policy = jax.jit(lambda p, o: jnp.tanh(actor.apply(p, o[None])[0][0]))
     low, high = env.action_space.low, env.action_space.high
-    return (lambda obs, info: np.asarray(policy(params, jnp.asarray(obs)))), (lambda a: to_env_action(a, low, high))
+    to_env = lambda a: to_env_action(a, low, high)  # noqa: E731
+    if action_noise == 0.0:
+        policy = jax.jit(lambda p, o: jnp.tanh(actor.apply(p, o[None])[0][0]))
+        return (lambda obs, info: np.asarray(policy(params, jnp.asarray(obs)))), to_env
+
+    @jax.jit
+    def sampled(p, o, step):
+        mean, log_std = actor.apply(p, o[None])
+        noise = jax.random.normal(jax.random.fold_in(jax.random.PRNGKey(seed), step), mean[0].shape)
+        return jnp.tanh(mean[0] + action_noise * jnp.exp(log_std[0]) * noise)
+
+    steps = itertools.count()
+    return (lambda obs, info: np.asarray(sampled(params, jnp.asarray(obs), next(steps)))), to_env
 
 
 def evaluate(
     run_dir: str | Path, episodes: int = 10, seed: int = 0, *, env=None, out: str | Path | None = None, force: bool = False,
+    action_noise: float = 0.0,
 ) -> dict[str, Any]:
-    """Fly ``episodes`` deterministic episodes under the final goal; results dict (also results.json).
+    """Fly ``episodes`` episodes under the final goal; results dict (also results.json).
+
+    The policy is deterministic, or with ``action_noise`` sampled (:func:`policy_pilot`).
 
     The files go to ``out`` (default ``run_dir/eval``); one that already holds an evaluation is
     an :class:`EvaluationExistsError` unless ``force``, so an earlier result is never lost.
@@ -127,7 +153,7 @@ def evaluate(
     if env is None:
         env = make_env(cfg)
     final = Schedule.for_mission(cfg.mission, cfg.agent.curriculum).levels[-1]
-    act, to_env = policy_pilot(run_dir, env)
+    act, to_env = policy_pilot(run_dir, env, action_noise, seed)
     out_dir.mkdir(parents=True, exist_ok=True)
 
     scores, successes, first = [], [], None
@@ -145,6 +171,7 @@ def evaluate(
         "run_dir": str(run_dir),
         "episodes": episodes,
         "seed": seed,
+        "action_noise": action_noise,
         "success_rate": float(np.mean(successes)),
         "successes": int(np.sum(successes)),
         "mean_score": float(scores_a.mean()),
@@ -199,9 +226,10 @@ def evaluate_cli(args: EvaluateArgs) -> int:
         r = evaluate_suite(args.run_dir, args.suite, args.episodes, out=args.out)
         print_suite(r, f"{r['mission']} {r['method']} seed {r['seed']}")
         return 0
-    r = evaluate(args.run_dir, args.episodes, args.seed, out=args.out, force=args.force)
+    r = evaluate(args.run_dir, args.episodes, args.seed, out=args.out, force=args.force, action_noise=args.action_noise)
+    noise = "deterministic" if r["action_noise"] == 0.0 else f"actions sampled with {r['action_noise']:g} x the policy's std"
     print(
-        f"{r['episodes']} episodes: success rate {r['success_rate']:.0%}, score mean {r['mean_score']:.2f} "
+        f"{r['episodes']} episodes ({noise}): success rate {r['success_rate']:.0%}, score mean {r['mean_score']:.2f} "
         f"(std {r['std_score']:.2f}, min {r['min_score']:.2f}, max {r['max_score']:.2f})"
     )
     for name, path in r["files"].items():
