@@ -8,7 +8,7 @@ from pathlib import Path
 import pytest
 import tyro
 
-from sesac.config import METHODS, AgentConfig, SACConfig, TrainConfig, preset
+from sesac.config import METHODS, AgentConfig, SACConfig, TrainConfig, preset, preset_mdp
 
 
 def test_paper_defaults():
@@ -34,12 +34,33 @@ def test_presets_are_one_config_with_parts_switched_on():
         "sac-pc": ("sac", True, True, False),
         "sesac": ("sac", True, True, True),
         "sesac-plus": ("sac", True, True, True),
+        "sesac-plus2": ("sac", True, True, True),
     }
     assert all(isinstance(preset(m), AgentConfig) for m in METHODS)
     # Ours differs from SeSAC in exactly the two settings DESIGN.md justifies.
     plus, sesac = preset("sesac-plus"), preset("sesac")
     assert (plus.sac.tau, plus.sac.relabel, sesac.sac.tau, sesac.sac.relabel) == (5e-3, True, 1e-4, False)
     assert dataclasses.replace(plus, sac=dataclasses.replace(plus.sac, tau=1e-4, relabel=False)) == sesac
+    # sesac-plus2 is sesac-plus with a slower critic and a level-up on N of the last 2N episodes ...
+    plus2 = preset("sesac-plus2")
+    assert (plus2.sac.critic_lr, plus2.curriculum.pam.window, plus2.curriculum.mtcm.window) == (3e-4, 10, 20)
+    assert (plus.curriculum.pam.window, plus.curriculum.mtcm.window) == (None, None)
+    cur = plus.curriculum
+    assert dataclasses.replace(plus2, sac=dataclasses.replace(plus2.sac, critic_lr=1e-3), curriculum=cur) == plus
+    # ... and, on MTCM only, the streak cone reward, where the command leaves it unset.
+    assert preset_mdp("sesac-plus2", "mtcm") == {"mtcm_cone_reward": "streak"}
+    assert all(preset_mdp(m, mission) == {"mtcm_cone_reward": "every"}
+               for m in METHODS for mission in ("pam", "mtcm") if (m, mission) != ("sesac-plus2", "mtcm"))
+
+
+def test_a_method_chooses_its_mdp_reading_where_the_command_leaves_it_unset():
+    assert TrainConfig(mission="mtcm", method="sesac-plus2").mtcm_cone_reward == "streak"
+    assert TrainConfig(mission="mtcm", method="sesac-plus2", mtcm_cone_reward="every").mtcm_cone_reward == "every"
+    assert TrainConfig(mission="mtcm", method="sesac-plus").mtcm_cone_reward == "every"
+    assert TrainConfig(mission="pam", method="sesac-plus2").mtcm_cone_reward == "every"  # PAM has no cone
+    cfg = tyro.cli(TrainConfig, args=["--mission", "mtcm", "--method", "sesac-plus2"])
+    assert cfg.env_settings["cone_reward"] == "streak"
+    assert dataclasses.replace(cfg, seed=3).mtcm_cone_reward == "streak"
 
 
 def test_unknown_preset_is_a_clear_error():

@@ -23,10 +23,11 @@ CoolDownMode = Literal["cumulative", "consecutive"]
 Mission = Literal["pam", "mtcm"]
 MISSIONS: tuple[str, ...] = get_args(Mission)
 """The missions: precision approach (Table 5) and moving-target chase (Table 6)."""
-Method = Literal["ppo", "sac", "sac-p", "sac-pc", "sesac", "sesac-plus"]
+Method = Literal["ppo", "sac", "sac-p", "sac-pc", "sesac", "sesac-plus", "sesac-plus2"]
 METHODS: tuple[str, ...] = get_args(Method)
 """Every preset (the rows of Tables 5 and 6): the paper's five in its order, then ours
-(``sesac-plus``: SeSAC with a working τ and criterion relabeling; docs/DESIGN.md lists each
+(``sesac-plus``: SeSAC with a working τ and criterion relabeling; ``sesac-plus2``: sesac-plus
+with a slower critic, a windowed level-up and MTCM's streak cone reward; docs/DESIGN.md lists each
 deviation with the ablation behind it)."""
 PAPER_METHODS: tuple[str, ...] = METHODS[:5]
 """The paper's five methods, with the paper's settings (Tables 3 and 4)."""
@@ -231,17 +232,49 @@ _PRESET_FLAGS: dict[str, dict[str, object]] = {
     # (results/screen-tau, results/confirm-relabel; docs/RESULTS.md "Beyond the paper").
     "sesac-plus": dict(algorithm="sac", positive_buffer=True, cool_down_alpha=True, stepwise_curriculum=True,
                        sac=dict(tau=5e-3, relabel=True)),
+    # sesac-plus and three more deviations, each screened on its own (docs/DESIGN.md, "sesac-plus2"):
+    # the critics' learning rate 3e-4 (results/screen-hold), a level-up on N successes among the
+    # last 2N episodes (results/screen-window), and, in _PRESET_MDP, MTCM's streak cone reward
+    # (results/screen-streak).
+    "sesac-plus2": dict(algorithm="sac", positive_buffer=True, cool_down_alpha=True, stepwise_curriculum=True,
+                        sac=dict(tau=5e-3, relabel=True, critic_lr=3e-4),
+                        curriculum=dict(pam=dict(window=10), mtcm=dict(window=20))),
 }
+
+CURRICULUM_METHODS: tuple[str, ...] = tuple(m for m in METHODS if _PRESET_FLAGS[m].get("stepwise_curriculum"))
+"""The methods that fly the stepwise curriculum (SeSAC and ours)."""
+
+_PRESET_MDP: dict[str, dict[str, object]] = {
+    "sesac-plus2": dict(mtcm_cone_reward="streak"),
+}
+"""MDP readings a method chooses where the command leaves them unset (``None``); every other
+method flies the defaults of :data:`MDP_DEFAULTS`."""
+
+MDP_DEFAULTS: dict[str, object] = dict(mtcm_cone_reward="every")
+"""The MDP readings a method may choose, with the value every paper preset flies (the paper's)."""
+
+
+def preset_mdp(name: str, mission: str) -> dict[str, object]:
+    """The MDP readings of method ``name`` on ``mission`` (a reading of the other mission keeps its
+    default: MTCM's cone reward does nothing on PAM)."""
+    chosen = _PRESET_MDP.get(name, {}) if mission == "mtcm" else {}
+    return MDP_DEFAULTS | chosen
 
 
 def preset(name: str) -> AgentConfig:
-    """The configuration of a method: the paper's ppo, sac, sac-p, sac-pc, sesac, or our sesac-plus."""
+    """The configuration of a method: the paper's ppo, sac, sac-p, sac-pc, sesac, or our sesac-plus
+    and sesac-plus2 (their MDP readings: :func:`preset_mdp`)."""
     try:
         flags = dict(_PRESET_FLAGS[name])
     except KeyError:
         raise ValueError(f"unknown method {name!r}; choose one of {', '.join(METHODS)}") from None
     sac = flags.pop("sac", {})
+    windows = flags.pop("curriculum", {})
     cfg = AgentConfig(**flags)
+    if windows:
+        cur = cfg.curriculum
+        cfg = dataclasses.replace(cfg, curriculum=CurriculumConfig(dataclasses.replace(cur.pam, **windows.get("pam", {})),
+                                                                  dataclasses.replace(cur.mtcm, **windows.get("mtcm", {}))))
     return dataclasses.replace(cfg, sac=dataclasses.replace(cfg.sac, **sac)) if sac else cfg
 
 
@@ -279,7 +312,8 @@ class TrainConfig:
     mission: Mission = "pam"
     """Mission: precision approach (pam) or moving-target chase (mtcm)."""
     method: Method = "sesac"
-    """Method preset: the paper's ppo, sac, sac-p, sac-pc, sesac, or sesac-plus (ours: tau 5e-3, relabeling)."""
+    """Method preset: the paper's ppo, sac, sac-p, sac-pc, sesac, or ours: sesac-plus (tau 5e-3,
+    relabeling) and sesac-plus2 (sesac-plus, critic lr 3e-4, windowed level-up, MTCM streak cone reward)."""
     episodes: int = 3000
     """Episodes to run (the paper: 3000)."""
     seed: int = 0
@@ -320,10 +354,11 @@ class TrainConfig:
     mtcm_success_ends: bool = True
     """MTCM's success (5 cone steps in a row) ends the episode (ours); off, the episode goes on to
     the time limit or a failure, every cone step still paying +100 (a reading; MTCM only)."""
-    mtcm_cone_reward: ConeReward = "every"
+    mtcm_cone_reward: ConeReward | None = None
     """MTCM's cone reward: every, +100 on every cone step (the paper's), or streak, a step that
     breaks a streak short of success takes its +100s back, so only a completed streak pays (a
-    variant against farming the cone; MTCM only, with --mtcm-success-ends)."""
+    variant against farming the cone; MTCM only, with --mtcm-success-ends). None: the method's
+    (sesac-plus2: streak; the others: every); config.yaml records the value flown."""
     max_time_s: float | None = None
     """Time limit of an episode [s]; None: the mission's (PAM 120, MTCM 180)."""
     # Method-specific overrides; None keeps the preset's value.
@@ -416,6 +451,9 @@ class TrainConfig:
     def __post_init__(self) -> None:
         """Range checks of every option, each a one-line ValueError naming the option (sesac.checks)."""
         preset(self.method)  # a clear error for an unknown method
+        for name, value in preset_mdp(self.method, self.mission).items():  # the method's MDP readings
+            if getattr(self, name) is None:
+                object.__setattr__(self, name, value)
         require(self.episodes >= 1, "--episodes", self.episodes, "at least 1")
         require(self.seed >= 0, "--seed", self.seed, "at least 0 (NumPy seeds are non-negative)")
         require(self.learning_starts >= 0, "--learning-starts", self.learning_starts, "at least 0")

@@ -223,9 +223,14 @@ if sys.argv[1] == "pinned":
 if sys.argv[1] == "ray-task":
     from sesac.experiments.grid import start_jax_as_on_one_core
     start_jax_as_on_one_core()
+import time
 import jax
 jax.devices()
-tids = [int(t) for t in os.listdir("/proc/self/task")]
+samples = []  # a helper thread may come and go while JAX settles: the pool is what stays
+for _ in range(10):
+    samples.append([int(t) for t in os.listdir("/proc/self/task")])
+    time.sleep(0.05)
+tids = min(samples, key=len)
 print(json.dumps({"threads": len(tids), "full_mask": all(os.sched_getaffinity(t) == mask for t in tids)}))
 """
 

@@ -32,6 +32,7 @@ METHOD_COLORS = {
     "sac-pc": "goldenrod",
     "sesac": "tab:red",
     "sesac-plus": "tab:brown",
+    "sesac-plus2": "black",
 }
 
 

@@ -14,7 +14,9 @@ Ctrl-C stops the grid in both modes with a checkpoint of every running run (docs
 
 from __future__ import annotations
 
+
 import contextlib
+import dataclasses
 import os
 import signal
 import sys
@@ -50,7 +52,7 @@ class CompareArgs:
     mission: str = "pam"
     """Mission: pam (precision approach, Table 5) or mtcm (moving-target chase, Table 6)."""
     methods: str = ",".join(PAPER_METHODS)
-    """Comma-separated methods, from: ppo, sac, sac-p, sac-pc, sesac (the paper's, the default) and sesac-plus."""
+    """Comma-separated methods, from: ppo, sac, sac-p, sac-pc, sesac (the paper's, the default), sesac-plus and sesac-plus2."""
     seeds: str = "0,1,2"
     """Comma-separated integer seeds; one run per method and seed."""
     episodes: int = 3000
@@ -76,8 +78,8 @@ class CompareArgs:
     """MTCM's AA: 3d (ours) or 2d (see ``sesac train --mtcm-aspect-angle``)."""
     mtcm_success_ends: bool = True
     """MTCM's success ends the episode (ours), or it goes on (see ``sesac train --mtcm-success-ends``)."""
-    mtcm_cone_reward: Literal["every", "streak"] = "every"
-    """MTCM's cone reward: every (the paper's) or streak (see ``sesac train --mtcm-cone-reward``)."""
+    mtcm_cone_reward: Literal["every", "streak"] | None = None
+    """MTCM's cone reward: every (the paper's) or streak; None: each method's (see ``sesac train --mtcm-cone-reward``)."""
     max_time_s: float | None = None
     """Time limit of an episode [s]; None: the mission's (PAM 120, MTCM 180)."""
     reward_scale: float | None = None
@@ -192,8 +194,8 @@ def parse_grid(args: CompareArgs) -> Grid:
         raise GridError(f"--workers must be at least 1, got {args.workers}")
     if args.tau is not None and not 0.0 < args.tau <= 1.0:
         raise GridError(f"--tau must be in (0, 1], got {args.tau}")
-    defaults = TrainConfig()
-    options = tuple((k, getattr(args, k)) for k in TRAIN_OPTIONS if getattr(args, k) != getattr(defaults, k))
+    defaults = {f.name: f.default for f in dataclasses.fields(TrainConfig)}  # None: each method's own
+    options = tuple((k, getattr(args, k)) for k in TRAIN_OPTIONS if getattr(args, k) != defaults[k])
     for method in methods:  # TrainConfig's own checks, with its one-line messages
         try:
             TrainConfig(mission=mission, method=method, episodes=args.episodes, **dict(options))

@@ -30,7 +30,7 @@ import pandas as pd
 import tyro
 
 from sesac.checks import check_out_dir, require
-from sesac.config import METHODS, MISSIONS, SUCCESS_SCORE
+from sesac.config import CURRICULUM_METHODS, METHODS, MISSIONS, SUCCESS_SCORE
 from sesac.experiments import figures
 from sesac.experiments.layout import SCRIPTED_DIR, GridError, check_run_identity, discover_runs, read_grid_file, run_dir
 from sesac.experiments.paper import PAPER_EPISODES, TABLE_NUMBER, paper_row
@@ -38,7 +38,7 @@ from sesac.metrics import DEFAULT_RESAMPLES, SPLIT_ENTIRE, SPLIT_FINAL, Interval
 from sesac.run_folder import CONFIG_FILE, EPISODES_FILE, SUMMARY_FILE, config_value, is_finished, read_config, read_episodes
 
 MISSION_TITLES = {"pam": "PAM (precision approach)", "mtcm": "MTCM (moving-target chase)"}
-METHOD_LABELS = {"ppo": "PPO", "sac": "SAC", "sac-p": "SAC-P", "sac-pc": "SAC-PC", "sesac": "SeSAC", "sesac-plus": "SeSAC+"}
+METHOD_LABELS = {"ppo": "PPO", "sac": "SAC", "sac-p": "SAC-P", "sac-pc": "SAC-PC", "sesac": "SeSAC", "sesac-plus": "SeSAC+", "sesac-plus2": "SeSAC+2"}
 
 
 @dataclass(frozen=True)
@@ -242,7 +242,7 @@ def _seed_values(m: SplitMetrics) -> dict[str, float]:
 
 def has_curriculum(runs: list[RunRecord], method: str) -> bool:
     """SeSAC, or any method whose log shows a criterion other than the final goal."""
-    if method in ("sesac", "sesac-plus"):
+    if method in CURRICULUM_METHODS:
         return True
     return any(r.episodes is not None and (r.episodes["final_goal"].astype(int) == 0).any() for r in runs)
 
@@ -368,7 +368,7 @@ def _method_label(row: dict) -> str:
     label = METHOD_LABELS.get(row["method"], row["method"])
     if row["method"] == "scripted":
         return "scripted pilot"
-    if row["split"] == SPLIT_FINAL or (row["method"] in ("sesac", "sesac-plus") and row["split"] == SPLIT_ENTIRE):
+    if row["split"] == SPLIT_FINAL or (row["method"] in CURRICULUM_METHODS and row["split"] == SPLIT_ENTIRE):
         label += f" ({row['split']})"
     return label
 
