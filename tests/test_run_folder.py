@@ -92,6 +92,21 @@ def test_a_config_yaml_without_the_mdp_options_reads_as_made_without_them(tmp_pa
             check_config(cfg.out, TrainConfig(mission="mtcm", method="sesac-plus", episodes=3, out=cfg.out, **{name: value}))
 
 
+def test_sesac_plus2_round_trips_through_config_yaml_with_the_cone_reward_it_flew(tmp_path):
+    cfg = TrainConfig(mission="mtcm", method="sesac-plus2", episodes=3, out=tmp_path / "run")
+    cfg.out.mkdir()
+    write_config(cfg.out, cfg)
+    saved = yaml.safe_load((cfg.out / "config.yaml").read_text())
+    assert saved["mtcm_cone_reward"] == "streak" and saved["agent"]["sac"]["critic_lr"] == 3e-4
+    assert (saved["agent"]["curriculum"]["pam"]["window"], saved["agent"]["curriculum"]["mtcm"]["window"]) == (10, 20)
+    assert load_train_config(cfg.out) == cfg and check_config(cfg.out, cfg) == saved
+    # The same command resumes it; the paper's cone reward, asked for, is another run.
+    assert check_config(cfg.out, TrainConfig(mission="mtcm", method="sesac-plus2", episodes=3, out=cfg.out)) == saved
+    with pytest.raises(ConfigMismatchError, match="mtcm_cone_reward"):
+        check_config(cfg.out, TrainConfig(mission="mtcm", method="sesac-plus2", episodes=3, out=cfg.out,
+                                          mtcm_cone_reward="every"))
+
+
 def test_the_mdp_options_are_recorded_and_the_run_resumes_with_them(tmp_path):
     from sesac.rollout import make_env
 
