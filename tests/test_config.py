@@ -90,6 +90,8 @@ def test_train_command_parses_with_overrides():
     assert (cfg.mission, cfg.method, cfg.episodes, cfg.seed, cfg.out, cfg.update_schedule) == ("mtcm", "sac-p", 3, 2, Path("x"), "step")
     assert cfg.agent.sac.positive_ratio == 0.5 and cfg.agent.positive_buffer
     assert TrainConfig(method="sac").agent.sac.positive_ratio == 0.75
+    replay = TrainConfig(method="sesac-plus2", replay_capacity=600_000).agent.sac
+    assert (replay.replay_capacity, replay.positive_capacity) == (600_000, 100_000)
 
 
 def test_train_config_validation():

@@ -370,6 +370,9 @@ class TrainConfig:
     """Override: actor learning rate (SAC)."""
     critic_lr: float | None = None
     """Override: critic learning rate (SAC)."""
+    replay_capacity: int | None = None
+    """Override: slots of the replay buffer (Table 3: 1e5, about the last 550 PAM episodes; a
+    larger one keeps older flights; SAC family)."""
     batch_size: int | None = None
     """Override: SAC batch size."""
     tau: float | None = None
@@ -416,6 +419,7 @@ class TrainConfig:
                 "actor_lr",
                 "critic_lr",
                 "batch_size",
+                "replay_capacity",
                 "tau",
                 "cool_down_threshold",
                 "critic_lr_final",
@@ -468,6 +472,7 @@ class TrainConfig:
             ("--critic-lr", self.critic_lr, lambda x: x > 0.0 and finite(x), "a positive number"),
             ("--critic-lr-final", self.critic_lr_final, lambda x: x > 0.0 and finite(x), "a positive number"),
             ("--batch-size", self.batch_size, lambda x: x >= 1, "at least 1"),
+            ("--replay-capacity", self.replay_capacity, lambda x: 1_000 <= x <= 10_000_000, "in [1000, 10000000] slots"),
             ("--tau", self.tau, lambda x: 0.0 < x <= 1.0, "in (0, 1]"),
             ("--success-score", self.success_score, finite, "a finite number"),
             ("--reward-scale", self.reward_scale, lambda x: x > 0.0 and finite(x), "a positive number"),
@@ -483,6 +488,8 @@ class TrainConfig:
                 require(ok(value), option, value, allowed)
         if self.relabel:
             require(self.method != "ppo", "--relabel", self.method, "used with a SAC-family method (PPO keeps no buffer)")
+        if self.replay_capacity is not None:
+            require(self.method != "ppo", "--replay-capacity", self.method, "used with a SAC-family method (PPO keeps no buffer)")
         if self.critic_lr_final is not None:
             require(self.method != "ppo", "--critic-lr-final", self.method, "used with a SAC-family method (PPO has no Q critic)")
         if self.critic_layer_norm:
