@@ -237,8 +237,7 @@ _PRESET_FLAGS: dict[str, dict[str, object]] = {
     # last 2N episodes (results/screen-window), and, in _PRESET_MDP, MTCM's streak cone reward
     # (results/screen-streak).
     "sesac-plus2": dict(algorithm="sac", positive_buffer=True, cool_down_alpha=True, stepwise_curriculum=True,
-                        sac=dict(tau=5e-3, relabel=True, critic_lr=3e-4),
-                        curriculum=dict(pam=dict(window=10), mtcm=dict(window=20))),
+                        sac=dict(tau=5e-3, relabel=True, critic_lr=3e-4), windows=dict(pam=10, mtcm=20)),
 }
 
 CURRICULUM_METHODS: tuple[str, ...] = tuple(m for m in METHODS if _PRESET_FLAGS[m].get("stepwise_curriculum"))
@@ -252,6 +251,11 @@ method flies the defaults of :data:`MDP_DEFAULTS`."""
 
 MDP_DEFAULTS: dict[str, object] = dict(mtcm_cone_reward="every")
 """The MDP readings a method may choose, with the value every paper preset flies (the paper's)."""
+
+
+def with_windows(curriculum: CurriculumConfig, pam: int | None, mtcm: int | None) -> CurriculumConfig:
+    """``curriculum`` with the level-up windows W of PAM and MTCM set (None: N in a row)."""
+    return CurriculumConfig(dataclasses.replace(curriculum.pam, window=pam), dataclasses.replace(curriculum.mtcm, window=mtcm))
 
 
 def preset_mdp(name: str, mission: str) -> dict[str, object]:
@@ -269,12 +273,10 @@ def preset(name: str) -> AgentConfig:
     except KeyError:
         raise ValueError(f"unknown method {name!r}; choose one of {', '.join(METHODS)}") from None
     sac = flags.pop("sac", {})
-    windows = flags.pop("curriculum", {})
+    windows = flags.pop("windows", None)
     cfg = AgentConfig(**flags)
     if windows:
-        cur = cfg.curriculum
-        cfg = dataclasses.replace(cfg, curriculum=CurriculumConfig(dataclasses.replace(cur.pam, **windows.get("pam", {})),
-                                                                  dataclasses.replace(cur.mtcm, **windows.get("mtcm", {}))))
+        cfg = dataclasses.replace(cfg, curriculum=with_windows(cfg.curriculum, **windows))
     return dataclasses.replace(cfg, sac=dataclasses.replace(cfg.sac, **sac)) if sac else cfg
 
 
@@ -440,9 +442,7 @@ class TrainConfig:
         ppo = {"n_steps": self.ppo_n_steps} if self.ppo_n_steps is not None else {}
         curriculum = base.curriculum
         if self.curriculum_window is not None:
-            w = self.curriculum_window
-            curriculum = CurriculumConfig(dataclasses.replace(curriculum.pam, window=w),
-                                          dataclasses.replace(curriculum.mtcm, window=w))
+            curriculum = with_windows(curriculum, self.curriculum_window, self.curriculum_window)
         return dataclasses.replace(
             base,
             sac=dataclasses.replace(base.sac, **sac),
@@ -486,14 +486,12 @@ class TrainConfig:
         ):
             if value is not None:
                 require(ok(value), option, value, allowed)
-        if self.relabel:
-            require(self.method != "ppo", "--relabel", self.method, "used with a SAC-family method (PPO keeps no buffer)")
-        if self.replay_capacity is not None:
-            require(self.method != "ppo", "--replay-capacity", self.method, "used with a SAC-family method (PPO keeps no buffer)")
-        if self.critic_lr_final is not None:
-            require(self.method != "ppo", "--critic-lr-final", self.method, "used with a SAC-family method (PPO has no Q critic)")
-        if self.critic_layer_norm:
-            require(self.method != "ppo", "--critic-layer-norm", self.method, "used with a SAC-family method (PPO has no Q critic)")
+        for option, given, why in (("--relabel", self.relabel, "PPO keeps no buffer"),
+                                   ("--replay-capacity", self.replay_capacity is not None, "PPO keeps no buffer"),
+                                   ("--critic-lr-final", self.critic_lr_final is not None, "PPO has no Q critic"),
+                                   ("--critic-layer-norm", self.critic_layer_norm, "PPO has no Q critic")):
+            if given:
+                require(self.method != "ppo", option, self.method, f"used with a SAC-family method ({why})")
         # A mission's reading given for the other mission would do nothing: say so.
         require(self.mission == "pam" or self.pam_overshoot == "aa", "--pam-overshoot", self.pam_overshoot,
                 "aa with --mission mtcm (it reads PAM's failure)")

@@ -14,7 +14,6 @@ Ctrl-C stops the grid in both modes with a checkpoint of every running run (docs
 
 from __future__ import annotations
 
-
 import contextlib
 import dataclasses
 import os
