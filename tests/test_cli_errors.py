@@ -60,6 +60,8 @@ CASES = [
     (["train", "--critic-lr-final", "0"], "--critic-lr-final", "a positive number"),
     (["train", "--replay-capacity", "999"], "--replay-capacity", "in [1000, 10000000]"),
     (["train", "--method", "ppo", "--replay-capacity", "200000"], "--replay-capacity", "SAC-family"),
+    (["train", "--updates-per-step", "0"], "--updates-per-step", "in [1, 16]"),
+    (["train", "--method", "ppo", "--updates-per-step", "2"], "--updates-per-step", "SAC-family"),
     (["train", "--method", "ppo", "--critic-lr-final", "1e-4"], "--critic-lr-final", "SAC-family"),
     (["train", "--mtcm-cone-reward", "streak"], "--mtcm-cone-reward", "--mission pam"),
     (["train", "--mission", "mtcm", "--mtcm-cone-reward", "streak", "--no-mtcm-success-ends"], "--mtcm-cone-reward",

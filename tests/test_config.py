@@ -92,6 +92,8 @@ def test_train_command_parses_with_overrides():
     assert TrainConfig(method="sac").agent.sac.positive_ratio == 0.75
     replay = TrainConfig(method="sesac-plus2", replay_capacity=600_000).agent.sac
     assert (replay.replay_capacity, replay.positive_capacity) == (600_000, 100_000)
+    assert TrainConfig(method="sesac-plus2", updates_per_step=2).agent.sac.updates_per_step == 2
+    assert TrainConfig(method="sesac-plus2").agent.sac.updates_per_step == 1
 
 
 def test_train_config_validation():

@@ -71,6 +71,9 @@ class SACConfig:
     """Target entropy of the temperature tuning; None means -|A| = -4."""
     replay_capacity: int = 100_000
     """Replay buffer size in stored frames, about one per transition (Table 3)."""
+    updates_per_step: int = 1
+    """Gradient steps per environment step (Algorithm 1: one; more reuse each flight harder, as
+    REDQ and DroQ do, at that many times the update cost)."""
     positive_capacity: int = 100_000
     """Positive buffer size in stored frames (Table 3)."""
     positive_ratio: float = 0.75
@@ -377,6 +380,8 @@ class TrainConfig:
     larger one keeps older flights; SAC family)."""
     batch_size: int | None = None
     """Override: SAC batch size."""
+    updates_per_step: int | None = None
+    """Override: SAC gradient steps per environment step (Algorithm 1: 1; SAC family)."""
     tau: float | None = None
     """Override: Polyak factor (SAC)."""
     success_score: float | None = None
@@ -422,6 +427,7 @@ class TrainConfig:
                 "critic_lr",
                 "batch_size",
                 "replay_capacity",
+                "updates_per_step",
                 "tau",
                 "cool_down_threshold",
                 "critic_lr_final",
@@ -473,6 +479,7 @@ class TrainConfig:
             ("--critic-lr-final", self.critic_lr_final, lambda x: x > 0.0 and finite(x), "a positive number"),
             ("--batch-size", self.batch_size, lambda x: x >= 1, "at least 1"),
             ("--replay-capacity", self.replay_capacity, lambda x: 1_000 <= x <= 10_000_000, "in [1000, 10000000] slots"),
+            ("--updates-per-step", self.updates_per_step, lambda x: 1 <= x <= 16, "in [1, 16]"),
             ("--tau", self.tau, lambda x: 0.0 < x <= 1.0, "in (0, 1]"),
             ("--success-score", self.success_score, finite, "a finite number"),
             ("--reward-scale", self.reward_scale, lambda x: x > 0.0 and finite(x), "a positive number"),
@@ -488,6 +495,7 @@ class TrainConfig:
                 require(ok(value), option, value, allowed)
         for option, given, why in (("--relabel", self.relabel, "PPO keeps no buffer"),
                                    ("--replay-capacity", self.replay_capacity is not None, "PPO keeps no buffer"),
+                                   ("--updates-per-step", self.updates_per_step is not None, "PPO's epochs are its own"),
                                    ("--critic-lr-final", self.critic_lr_final is not None, "PPO has no Q critic"),
                                    ("--critic-layer-norm", self.critic_layer_norm, "PPO has no Q critic")):
             if given:

@@ -7,6 +7,7 @@ The multi-step loop (:func:`sesac.agents.sac._update_loop`) must match single st
 
 from __future__ import annotations
 
+import dataclasses
 from pathlib import Path
 
 import jax
@@ -93,3 +94,25 @@ def test_many_steps_in_one_call_equal_as_many_single_steps():
     a, b = loop._drain_metrics(), single._drain_metrics()
     for k in a:
         np.testing.assert_allclose(a[k], b[k], rtol=1e-4, atol=1e-5, err_msg=k)
+
+
+def _learner_with_utd(utd: int, schedule: str):
+    agent = dataclasses.replace(preset("sac"), sac=SACConfig(updates_per_step=utd))
+    return sac.SACLearner(agent, (15, 18), 4, seed=0, learning_starts=0, update_schedule=schedule)
+
+
+def _fly(learner, n_steps: int) -> None:
+    rng = np.random.default_rng(1)
+    learner.begin_episode(rng.normal(size=(15, 18)).astype(np.float32))
+    for t in range(n_steps):
+        learner.observe(rng.uniform(-1, 1, 4).astype(np.float32), 0.1, t == n_steps - 1, False,
+                        rng.normal(size=(15, 18)).astype(np.float32))
+    learner.end_episode(score=0.0, n_steps=n_steps)
+
+
+def test_updates_per_step_multiplies_the_gradient_steps_of_both_schedules():
+    for schedule in ("episode", "step"):
+        one, three = _learner_with_utd(1, schedule), _learner_with_utd(3, schedule)
+        _fly(one, 7)
+        _fly(three, 7)
+        assert (one.n_updates, three.n_updates) == (7, 21), schedule

@@ -278,7 +278,8 @@ class SACLearner:
     The training loop calls :meth:`act`, :meth:`begin_episode`, :meth:`observe` each step and
     :meth:`end_episode` after each episode; the learner decides when to take gradient steps:
     with ``update_schedule="episode"`` (Algorithm 1) as many as the episode had steps after it ends,
-    with ``"step"`` one after every step; none before ``learning_starts`` environment steps.
+    with ``"step"`` one after every step, each times ``SACConfig.updates_per_step``; none before
+    ``learning_starts`` environment steps.
     ``success_ends``: whether the mission's success ends an episode (MTCM's environment option),
     which a relabeling learner's judgement follows, as it does ``cone_reward`` (MTCM's option).
     """
@@ -366,7 +367,7 @@ class SACLearner:
             self.episode.add(action, reward, terminated, next_obs[-1], relabel)
         self.env_steps += 1
         if self.update_schedule == "step":
-            self.train(1)
+            self.train(self.cfg.sac.updates_per_step)
 
     def end_episode(self, score: float, n_steps: int) -> dict[str, float]:
         """Lines 15-29: positive buffer and cool-down, then the gradient steps; mean metrics."""
@@ -379,7 +380,7 @@ class SACLearner:
             self.final_goal_successes += 1
             self._maybe_slow_critic()
         if self.update_schedule == "episode":
-            self.train(n_steps)
+            self.train(n_steps * self.cfg.sac.updates_per_step)
         return self._drain_metrics()
 
     def set_final_goal(self, final_goal: bool) -> None:
