@@ -61,6 +61,7 @@ CASES = [
     (["train", "--replay-capacity", "999"], "--replay-capacity", "in [1000, 10000000]"),
     (["train", "--method", "ppo", "--replay-capacity", "200000"], "--replay-capacity", "SAC-family"),
     (["train", "--updates-per-step", "0"], "--updates-per-step", "in [1, 16]"),
+    (["train", "--method", "sesac", "--ppo-normalize-reward", "True"], "--ppo-normalize-reward", "--method ppo"),
     (["train", "--method", "ppo", "--updates-per-step", "2"], "--updates-per-step", "SAC-family"),
     (["train", "--method", "ppo", "--critic-lr-final", "1e-4"], "--critic-lr-final", "SAC-family"),
     (["train", "--mtcm-cone-reward", "streak"], "--mtcm-cone-reward", "--mission pam"),

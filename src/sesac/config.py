@@ -121,6 +121,10 @@ class PPOConfig:
     """Global gradient-norm clip."""
     normalize_advantages: bool = True
     """Standardize the advantages of each minibatch."""
+    normalize_reward: bool = False
+    """Divide each reward by a running std of the discounted return, clipped to +-10 (SB3's
+    ``VecNormalize(norm_reward=True)``, the RL Zoo's PPO practice; not SB3's PPO default, so not
+    the paper's row: sesac.agents.return_norm)."""
 
 
 @dataclass(frozen=True)
@@ -414,6 +418,9 @@ class TrainConfig:
     """Override: LayerNorm before each hidden SELU of the critics (a variant, not the paper; SAC family)."""
     ppo_n_steps: int | None = None
     """Override: PPO rollout length (whole episodes until at least this many steps)."""
+    ppo_normalize_reward: bool | None = None
+    """Override: PPO divides rewards by a running std of the discounted return (SB3's VecNormalize;
+    a variant, not the paper's SB3 defaults)."""
 
     @property
     def agent(self) -> AgentConfig:
@@ -445,7 +452,8 @@ class TrainConfig:
             net["encoder_channels"] = self.encoder_channels
         if self.critic_layer_norm is not None:
             net["critic_layer_norm"] = self.critic_layer_norm
-        ppo = {"n_steps": self.ppo_n_steps} if self.ppo_n_steps is not None else {}
+        ppo = {k: v for k, v in (("n_steps", self.ppo_n_steps), ("normalize_reward", self.ppo_normalize_reward))
+               if v is not None}
         curriculum = base.curriculum
         if self.curriculum_window is not None:
             curriculum = with_windows(curriculum, self.curriculum_window, self.curriculum_window)
@@ -500,6 +508,8 @@ class TrainConfig:
                                    ("--critic-layer-norm", self.critic_layer_norm, "PPO has no Q critic")):
             if given:
                 require(self.method != "ppo", option, self.method, f"used with a SAC-family method ({why})")
+        require(self.ppo_normalize_reward is None or self.method == "ppo", "--ppo-normalize-reward", self.method,
+                "used with --method ppo (the SAC family has its own --reward-scale)")
         # A mission's reading given for the other mission would do nothing: say so.
         require(self.mission == "pam" or self.pam_overshoot == "aa", "--pam-overshoot", self.pam_overshoot,
                 "aa with --mission mtcm (it reads PAM's failure)")

@@ -122,7 +122,7 @@ ADDED_SETTINGS = {
     "angle_encoding": "raw", "pam_overshoot": "aa", "mtcm_aspect_angle": "3d", "mtcm_success_ends": True,
     "mtcm_cone_reward": "every",
     "max_time_s": None, "reward_scale": None, "shaping_scale": None, "critic_lr_final": None,
-    "replay_capacity": None, "updates_per_step": None,
+    "replay_capacity": None, "updates_per_step": None, "ppo_normalize_reward": None,
 }
 """Settings newer than some run folders, with the value a folder without them was made with."""
 

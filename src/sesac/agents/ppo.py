@@ -25,6 +25,7 @@ import optax
 from sesac.agents.checkpointing import core_checkpoint, core_restore
 from sesac.agents.networks import Actor, ValueNet, gaussian_log_prob, make_actor
 from sesac.agents.cool_down import CoolDownAlpha
+from sesac.agents.return_norm import ReturnNormalizer
 from sesac.config import NetworkConfig, PPOConfig
 
 
@@ -152,6 +153,7 @@ class PPOLearner:
         self.cool_down = CoolDownAlpha(success_score=agent_cfg.success_score, enabled=False)
         self.rollout: dict[str, list] = {k: [] for k in _ROLLOUT_KEYS}
         self._last: tuple | None = None
+        self.reward_norm = ReturnNormalizer(agent_cfg.gamma) if c.normalize_reward else None
         self.env_steps = 0
         self.n_updates = 0
 
@@ -173,8 +175,11 @@ class PPOLearner:
 
     def observe(self, action, reward: float, terminated: bool, truncated: bool, next_obs: np.ndarray,
                 relabel=None) -> None:
-        """Store the step of the last :meth:`act` (``relabel`` is for the SAC learner; ignored)."""
+        """Store the step of the last :meth:`act` (``relabel`` is for the SAC learner; ignored),
+        its reward normalized when ``PPOConfig.normalize_reward``."""
         obs, u, log_prob, value = self._last
+        if self.reward_norm is not None:
+            reward = self.reward_norm(reward, terminated or truncated)
         r = self.rollout
         r["obs"].append(np.asarray(obs, np.float32))
         r["u"].append(u)
@@ -225,6 +230,8 @@ class PPOLearner:
     def checkpoint(self) -> tuple[dict[str, np.ndarray], dict[str, Any]]:
         """(arrays, plain values) that restore the learner exactly, the partial rollout included."""
         arrays, meta = core_checkpoint(self)
+        if self.reward_norm is not None:
+            meta["reward_norm"] = self.reward_norm.state_dict()
         for k, v in self.rollout.items():
             arrays[f"rollout/{k}"] = np.asarray(v)
         return arrays, meta
@@ -232,6 +239,8 @@ class PPOLearner:
     def restore(self, arrays: dict[str, np.ndarray], meta: dict[str, Any]) -> None:
         """Undo :meth:`checkpoint`."""
         core_restore(self, arrays, meta)
+        if self.reward_norm is not None:
+            self.reward_norm.load_state_dict(meta["reward_norm"])
         self.rollout = {k: list(arrays[f"rollout/{k}"]) for k in _ROLLOUT_KEYS}
         for k in ("log_prob", "value", "reward", "bootstrap"):
             self.rollout[k] = [float(x) for x in self.rollout[k]]
