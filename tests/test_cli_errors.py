@@ -53,6 +53,7 @@ CASES = [
     (["train", "--max-time-s", "0"], "--max-time-s", "positive"),
     (["train", "--max-time-s", "30000"], "--max-time-s", "buffers"),
     (["train", "--angle-encoding", "degrees"], "--angle-encoding", "sincos"),
+    (["train", "--distance-encoding", "log"], "--distance-encoding", "symlog"),
     (["train", "--pam-overshoot", "behind"], "--pam-overshoot", "passed"),
     (["train", "--mission", "mtcm", "--pam-overshoot", "passed"], "--pam-overshoot", "--mission mtcm"),
     (["train", "--mtcm-aspect-angle", "2d"], "--mtcm-aspect-angle", "--mission pam"),

@@ -111,11 +111,13 @@ def test_curriculum_window_override():
 
 def test_mdp_options_reach_the_agent_and_the_env():
     cfg = tyro.cli(TrainConfig, args=["--mission", "mtcm", "--reward-scale", "0.1", "--shaping-scale", "10",
-                                      "--angle-encoding", "sincos", "--mtcm-aspect-angle", "2d",
+                                      "--angle-encoding", "sincos", "--distance-encoding", "symlog",
+                                      "--mtcm-aspect-angle", "2d",
                                       "--no-mtcm-success-ends", "--max-time-s", "300"])
     assert (cfg.agent.reward_scale, cfg.agent.shaping_scale) == (0.1, 10.0)
     assert cfg.env_settings == dict(agent_hz=5, sim_hz=120, aircraft="f16", starts="nominal", wind="none",
-                                    angle_encoding="sincos", aspect_angle="2d", success_ends=False, cone_reward="every",
+                                    angle_encoding="sincos", distance_encoding="symlog", aspect_angle="2d",
+                                    success_ends=False, cone_reward="every",
                                     max_time_s=300.0)
     streak = tyro.cli(TrainConfig, args=["--mission", "mtcm", "--mtcm-cone-reward", "streak"])
     assert streak.env_settings["cone_reward"] == "streak"
@@ -127,7 +129,7 @@ def test_mdp_options_reach_the_agent_and_the_env():
     default = TrainConfig()
     assert (default.agent.reward_scale, default.agent.shaping_scale) == (1.0, 1.0)
     assert default.env_settings == dict(agent_hz=5, sim_hz=120, aircraft="f16", starts="nominal", wind="none",
-                                        angle_encoding="raw", overshoot="aa")
+                                        angle_encoding="raw", distance_encoding="linear", overshoot="aa")
 
 
 def test_a_long_time_limit_must_fit_the_buffers():

@@ -68,7 +68,7 @@ def test_a_config_yaml_without_the_critic_layer_norm_reads_as_made_without_it(tm
         check_config(cfg.out, TrainConfig(method="sesac-plus", episodes=3, critic_layer_norm=True, out=cfg.out))
 
 
-MDP_OPTIONS = dict(angle_encoding="sincos", mtcm_aspect_angle="2d", mtcm_success_ends=False, max_time_s=240.0,
+MDP_OPTIONS = dict(angle_encoding="sincos", distance_encoding="symlog", mtcm_aspect_angle="2d", mtcm_success_ends=False, max_time_s=240.0,
                    reward_scale=0.1, shaping_scale=10.0)
 
 
@@ -78,8 +78,8 @@ def test_a_config_yaml_without_the_mdp_options_reads_as_made_without_them(tmp_pa
     write_config(cfg.out, cfg)
     saved = yaml.safe_load((cfg.out / "config.yaml").read_text())
     top = ("angle_encoding", "pam_overshoot", "mtcm_aspect_angle", "mtcm_success_ends", "max_time_s", "reward_scale",
-           "shaping_scale", "mtcm_cone_reward")
-    assert [saved[k] for k in top] == ["raw", "aa", "3d", True, None, None, None, "every"]
+           "shaping_scale", "mtcm_cone_reward", "distance_encoding")
+    assert [saved[k] for k in top] == ["raw", "aa", "3d", True, None, None, None, "every", "linear"]
     assert (saved["agent"]["reward_scale"], saved["agent"]["shaping_scale"]) == (1.0, 1.0)
     # As every run before the options wrote it.
     old = {k: v for k, v in saved.items() if k not in top}
@@ -120,6 +120,7 @@ def test_the_mdp_options_are_recorded_and_the_run_resumes_with_them(tmp_path):
     config = env.unwrapped.config
     assert env.observation_space.shape == (15, 21)
     assert (config.angle_encoding, config.aspect_angle, config.success_ends, config.max_time_s) == ("sincos", "2d", False, 240.0)
+    assert config.distance_encoding == "symlog"
     env.close()
     pam = TrainConfig(mission="pam", episodes=3, out=tmp_path / "pam", pam_overshoot="passed", max_time_s=600.0)
     pam.out.mkdir()

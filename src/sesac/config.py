@@ -306,6 +306,7 @@ UpdateSchedule = Literal["episode", "step"]
 Starts = Literal["nominal", "randomized"]
 Wind = Literal["none", "light", "moderate"]
 AngleEncoding = Literal["raw", "sincos"]
+DistanceEncoding = Literal["linear", "symlog"]
 PamOvershoot = Literal["aa", "passed"]
 AspectAngle = Literal["3d", "2d"]
 ConeReward = Literal["every", "streak"]
@@ -354,6 +355,9 @@ class TrainConfig:
     angle_encoding: AngleEncoding = "raw"
     """The observation's angles that wrap at +-pi (roll, heading, line-of-sight azimuth): raw (the
     paper's 18 features) or sincos (each as its sine and cosine: 21 features; a variant)."""
+    distance_encoding: DistanceEncoding = "linear"
+    """The observation's altitude and distances (z, Dx, Dy, Dz, D): linear, km / 10 (the paper's
+    scale), or symlog, sign(x) ln(1 + |x| / 0.1 km), finer near the floor and the target (a variant)."""
     pam_overshoot: PamOvershoot = "aa"
     """PAM's failure "AA > 90 deg": aa, the velocity points away from the target (ours), or passed,
     the aircraft has flown past the target's plane, square to the approach (a reading; PAM only)."""
@@ -534,7 +538,8 @@ class TrainConfig:
     def env_settings(self) -> dict[str, object]:
         """The settings of this run's environment, as ``sesac.envs.make(mission, **settings)`` takes them."""
         settings: dict[str, object] = dict(agent_hz=self.agent_hz, sim_hz=self.sim_hz, aircraft=self.aircraft,
-                                           starts=self.starts, wind=self.wind, angle_encoding=self.angle_encoding)
+                                           starts=self.starts, wind=self.wind, angle_encoding=self.angle_encoding,
+                                           distance_encoding=self.distance_encoding)
         if self.mission == "pam":
             settings["overshoot"] = self.pam_overshoot
         else:

@@ -71,6 +71,7 @@ class PursuitPilot:
         chase_speed_mps: float = 150.0,
         track_steering: bool = True,
         angle_encoding: str = "raw",
+        distance_encoding: str = "linear",
     ) -> None:
         if mission not in ("pam", "mtcm"):
             raise ValueError(f"unknown mission {mission!r}; choose pam or mtcm")
@@ -82,6 +83,7 @@ class PursuitPilot:
         self.chase_speed_mps = chase_speed_mps
         self.track_steering = track_steering
         self.angle_encoding = angle_encoding  # the observation's (sesac.envs.observation.ANGLE_ENCODINGS)
+        self.distance_encoding = distance_encoding  # (sesac.envs.observation.DISTANCE_ENCODINGS)
         self.reset()
 
     def reset(self) -> None:
@@ -97,8 +99,8 @@ class PursuitPilot:
         the line of sight.
         """
         f = obs[-1]
-        if self.angle_encoding != "raw":
-            f = [decode(f, self.angle_encoding)[name] for name in FEATURES]
+        if self.angle_encoding != "raw" or self.distance_encoding != "linear":
+            f = [decode(f, self.angle_encoding, self.distance_encoding)[name] for name in FEATURES]
         phi, theta, psi = float(f[_I["phi"]]), float(f[_I["theta"]]), float(f[_I["psi"]])
         u, v, w = (float(f[_I[k]]) * SPEED_SCALE_MPS for k in ("u", "v", "w"))
         p, q = float(f[_I["p"]]), float(f[_I["q"]])

@@ -123,6 +123,7 @@ ADDED_SETTINGS = {
     "mtcm_cone_reward": "every",
     "max_time_s": None, "reward_scale": None, "shaping_scale": None, "critic_lr_final": None,
     "replay_capacity": None, "updates_per_step": None, "ppo_normalize_reward": None,
+    "distance_encoding": "linear",
 }
 """Settings newer than some run folders, with the value a folder without them was made with."""
 
@@ -132,8 +133,12 @@ ADDED_NETWORK_SETTINGS = {"critic_layer_norm": False}
 ADDED_AGENT_SETTINGS = {"reward_scale": 1.0, "shaping_scale": 1.0}
 """The same for the ``agent`` section."""
 
-ADDED_SAC_SETTINGS = {"relabel": False, "positive_reset_on_level_up": False, "critic_lr_final": None}
+ADDED_SAC_SETTINGS = {"relabel": False, "positive_reset_on_level_up": False, "critic_lr_final": None,
+                      "updates_per_step": 1}
 """The same for the ``agent.sac`` section (results/grid was made before either)."""
+
+ADDED_PPO_SETTINGS = {"normalize_reward": False}
+"""The same for the ``agent.ppo`` section."""
 
 
 def upgrade_config(saved: dict[str, Any]) -> dict[str, Any]:
@@ -145,7 +150,8 @@ def upgrade_config(saved: dict[str, Any]) -> dict[str, Any]:
     ``pam_*`` and ``mtcm_*`` fields (now a ``pam`` and an ``mtcm`` section), and had no ``starts``
     and ``wind`` (those runs started at the paper's start in calm air: ``ADDED_SETTINGS``), no
     critic LayerNorm (``ADDED_NETWORK_SETTINGS``), no relabeling nor positive-buffer reset in
-    the ``sac`` section (``ADDED_SAC_SETTINGS``), and none of the MDP options (angle encoding,
+    the ``sac`` section (``ADDED_SAC_SETTINGS``, with the gradient steps per environment step),
+    no reward normalization in the ``ppo`` section (``ADDED_PPO_SETTINGS``), and none of the MDP options (angle encoding,
     the missions' readings, time limit, reward scale: ``ADDED_SETTINGS`` and
     ``ADDED_AGENT_SETTINGS``).
     """
@@ -163,6 +169,8 @@ def upgrade_config(saved: dict[str, Any]) -> dict[str, Any]:
         upgraded["agent"] = agent = ADDED_AGENT_SETTINGS | agent
         if isinstance(agent.get("sac"), dict):
             upgraded["agent"] = agent = dict(agent, sac=ADDED_SAC_SETTINGS | agent["sac"])
+        if isinstance(agent.get("ppo"), dict):
+            upgraded["agent"] = agent = dict(agent, ppo=ADDED_PPO_SETTINGS | agent["ppo"])
     network = agent.get("network") if isinstance(agent, dict) else None
     if isinstance(network, dict):
         upgraded["agent"] = dict(agent, network=ADDED_NETWORK_SETTINGS | network)

@@ -22,8 +22,8 @@ from tests.envs.make_default_reference import RANDOM_STEPS, fly, random_actions
 REFERENCE = Path(__file__).parent / "data" / "default_flights.npz"
 
 SPELLED_OUT = {
-    "pam": dict(angle_encoding="raw", overshoot="aa", max_time_s=120.0),
-    "mtcm": dict(angle_encoding="raw", aspect_angle="3d", success_ends=True, max_time_s=180.0),
+    "pam": dict(angle_encoding="raw", distance_encoding="linear", overshoot="aa", max_time_s=120.0),
+    "mtcm": dict(angle_encoding="raw", distance_encoding="linear", aspect_angle="3d", success_ends=True, max_time_s=180.0),
 }
 """Every MDP option at its default value, by mission."""
 

@@ -14,8 +14,9 @@ MISSIONS = sorted(ENV_IDS)
 
 
 OPTIONS = {
-    "pam": dict(angle_encoding="sincos", overshoot="passed", max_time_s=300.0),
-    "mtcm": dict(angle_encoding="sincos", aspect_angle="2d", success_ends=False, max_time_s=240.0),
+    "pam": dict(angle_encoding="sincos", distance_encoding="symlog", overshoot="passed", max_time_s=300.0),
+    "mtcm": dict(angle_encoding="sincos", distance_encoding="symlog", aspect_angle="2d", success_ends=False,
+                 max_time_s=240.0),
 }
 """Every MDP option of each mission away from its default (docs/DESIGN.md, "MDP options")."""
 
@@ -108,6 +109,9 @@ def test_scripted_pilot_flies_the_sincos_observation_as_the_raw_one(mission):
     assert enc.is_success and enc.steps == raw.steps
     # The decoded angles differ from the raw float32 ones in their last bits only.
     assert enc.score == pytest.approx(raw.score, abs=1e-3)
+    log = rollout(sesac.envs.make(mission, distance_encoding="symlog"),
+                  PursuitPilot(mission, distance_encoding="symlog").act, seed=0, record=True)
+    assert log.is_success and log.steps == raw.steps and log.score == pytest.approx(raw.score, abs=1e-3)
 
 
 def test_mtcm_goes_on_after_its_success_when_told_to():

@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 from sesac.envs import MtcmConfig, PamConfig, PrecisionApproachEnv, TargetChaseEnv
-from sesac.envs.observation import FEATURES, SINCOS_FEATURES, decode, features
+from sesac.envs.observation import FEATURES, SINCOS_FEATURES, decode, features, observation_bounds, symexp_km, symlog_km
 from tests.stubs import StubSimulation, level_state
 
 ZERO = np.zeros(4, dtype=np.float32)
@@ -64,6 +64,48 @@ def test_unknown_angle_encoding_names_the_setting():
         PamConfig(angle_encoding="degrees")
     with pytest.raises(ValueError, match="angle_encoding"):
         features("degrees")
+
+
+# --- altitude and distances as a signed log -------------------------------------------------------
+
+
+def test_symlog_by_hand():
+    assert symlog_km(0.1) == pytest.approx(math.log(2.0))
+    assert symlog_km(-0.9) == pytest.approx(-math.log(10.0))
+    assert symlog_km(0.0) == 0.0
+    for x in (-12.3, -0.05, 0.0, 0.152, 7.6):
+        assert symexp_km(symlog_km(x)) == pytest.approx(x, abs=1e-12)
+
+
+def test_symlog_gives_altitude_and_distances_as_a_signed_log_and_leaves_the_rest():
+    # 1200 m south and 100 m east of PAM's target (0, 7800, 152.4 m), 500 m up: Dx = -0.1 km,
+    # Dy = 1.2 km, Dz = 152.4 - 500 m = -0.3476 km.
+    state = level_state(100.0, 6600.0, 500.0, heading_deg=10.0)
+    for angles in ("raw", "sincos"):
+        lin = PrecisionApproachEnv(PamConfig(angle_encoding=angles), simulation=StubSimulation([state]))
+        log = PrecisionApproachEnv(PamConfig(angle_encoding=angles, distance_encoding="symlog"),
+                                   simulation=StubSimulation([state]))
+        o_lin, o_log = lin.reset(seed=0)[0][-1], log.reset(seed=0)[0][-1]
+        assert log.observation_space.contains(log.reset(seed=0)[0])
+        names = features(angles)
+        f = dict(zip(names, o_log.tolist()))
+        d = math.sqrt(0.1**2 + 1.2**2 + 0.3476**2)
+        expected = {"z": math.log1p(5.0), "Dx": -math.log1p(1.0), "Dy": math.log1p(12.0),
+                    "Dz": -math.log1p(3.476), "D": math.log1p(d / 0.1)}
+        for name, value in expected.items():
+            assert f[name] == pytest.approx(value, abs=2e-5), name
+        for name, a, b in zip(names, o_lin.tolist(), o_log.tolist()):
+            if name not in expected:
+                assert a == b, name
+        back, back_lin = decode(o_log, angles, "symlog"), decode(o_lin, angles)
+        assert np.allclose([back[k] for k in FEATURES], [back_lin[k] for k in FEATURES], atol=1e-6)
+
+
+def test_unknown_distance_encoding_names_the_setting():
+    with pytest.raises(ValueError, match="distance_encoding"):
+        PamConfig(distance_encoding="log")
+    with pytest.raises(ValueError, match="distance_encoding"):
+        observation_bounds(15, "raw", "log")
 
 
 # --- PAM's overshoot: "aa" (the velocity points away) or "passed" (past the target's plane) -------

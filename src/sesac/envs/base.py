@@ -11,7 +11,7 @@ import numpy as np
 
 from sesac.envs.config import FlightConfig, config_with
 from sesac.envs.criteria import Criterion
-from sesac.envs.observation import FRAMES, FrameWindow, features, observation_bounds
+from sesac.envs.observation import FrameWindow, features, frame_function, observation_bounds
 from sesac.envs.starts import Start
 from sesac.envs.rewards import FAILURE_REWARD, failure_reason
 from sesac.sim.geometry import RelativeGeometry, relative_geometry
@@ -61,9 +61,9 @@ class FlightEnv(gym.Env):
         self._criterion: Criterion = config.criterion  # type: ignore[attr-defined]
         # ``simulation`` lets tests drive the env with a scripted stand-in for JSBSim.
         self.sim = simulation if simulation is not None else Simulation(config.aircraft, config.sim_hz)
-        self._frame = FRAMES[config.angle_encoding]
+        self._frame = frame_function(config.angle_encoding, config.distance_encoding)
         self._window = FrameWindow(config.window, len(features(config.angle_encoding)))
-        low, high = observation_bounds(config.window, config.angle_encoding)
+        low, high = observation_bounds(config.window, config.angle_encoding, config.distance_encoding)
         self.observation_space = gym.spaces.Box(low, high, dtype=np.float32)
         self.action_space = gym.spaces.Box(ACTION_LOW, ACTION_HIGH, dtype=np.float32)
         self._steps_per_action = config.sim_steps_per_action

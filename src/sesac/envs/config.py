@@ -7,7 +7,7 @@ from dataclasses import dataclass, field
 from typing import ClassVar
 
 from sesac.envs.criteria import MtcmCriterion, PamCriterion
-from sesac.envs.observation import ANGLE_ENCODINGS
+from sesac.envs.observation import ANGLE_ENCODINGS, DISTANCE_ENCODINGS
 from sesac.envs.rewards import PAM_OVERSHOOTS
 from sesac.envs.starts import ChaseStart, Start, StartRanges, start_ranges, with_wind
 from sesac.sim.simulation import InitialCondition
@@ -36,6 +36,9 @@ class FlightConfig:
     angle_encoding: str = "raw"
     """the observation's angles that wrap at ±π (φ, ψ, H): "raw" (the paper's 18 features) or
     "sincos" (each as its sine and cosine: 21 features; not the paper)"""
+    distance_encoding: str = "linear"
+    """the observation's altitude and distances (z, Dx, Dy, Dz, D): "linear", km / 10 (the
+    paper's scale), or "symlog", sign(x) ln(1 + |x| / 0.1 km) (finer near zero; not the paper)"""
 
     def __post_init__(self) -> None:
         if self.sim_hz <= 0:
@@ -50,6 +53,9 @@ class FlightConfig:
             raise ValueError(f"altitude_floor_km must be non-negative, got {self.altitude_floor_km!r}")
         if self.angle_encoding not in ANGLE_ENCODINGS:
             raise ValueError(f"angle_encoding must be one of {', '.join(ANGLE_ENCODINGS)}, got {self.angle_encoding!r}")
+        if self.distance_encoding not in DISTANCE_ENCODINGS:
+            raise ValueError(
+                f"distance_encoding must be one of {', '.join(DISTANCE_ENCODINGS)}, got {self.distance_encoding!r}")
 
     @property
     def sim_steps_per_action(self) -> int:

@@ -4,6 +4,11 @@
 (roll φ, heading ψ and the line of sight's azimuth H) by its sine and cosine, so that a heading
 through due south is no jump of 2π: 21 features (:data:`SINCOS_FEATURES`). The default, "raw",
 is the paper's 18 (:data:`FEATURES`).
+
+``distance_encoding="symlog"`` (an option, not the paper) gives the altitude and the distances
+(z, Dx, Dy, Dz, D) as ``sign(x) ln(1 + |x| / 0.1 km)`` instead of x / 10 km. The linear scale
+puts the 52 m between MTCM's target (152 m) and the floor (100 m) at 0.005, and PAM's 0.1 km
+sphere at D = 0.01; the symlog puts them at 0.27 and D = 0.69, and still spans 10 km in 4.8.
 """
 
 from __future__ import annotations
@@ -83,6 +88,31 @@ FEATURE_BOUNDS = {
 to 1,000 km, which no episode's time limit lets the aircraft reach."""
 
 
+DISTANCE_ENCODINGS = ("linear", "symlog")
+"""How the observation gives the altitude and distances: km / 10 (the paper's scale, ours) or a
+signed log with a 0.1 km unit (:func:`symlog_km`)."""
+
+DISTANCE_FEATURES = ("z", "Dx", "Dy", "Dz", "D")
+"""The features in km that ``distance_encoding`` applies to."""
+
+SYMLOG_UNIT_KM = 0.1
+"""The symlog's unit: a distance well below it is nearly linear (x / 0.1 km), one above it logarithmic."""
+
+
+def symlog_km(x_km: float) -> float:
+    """``sign(x) ln(1 + |x| / 0.1 km)``: 0.1 km -> 0.69, 1 km -> 2.40, 10 km -> 4.62."""
+    return math.copysign(math.log1p(abs(x_km) / SYMLOG_UNIT_KM), x_km)
+
+
+def symexp_km(y: float) -> float:
+    """The inverse of :func:`symlog_km`: the distance in km."""
+    return math.copysign(SYMLOG_UNIT_KM * math.expm1(abs(y)), y)
+
+
+_KM_PER_UNIT = {"z": ALTITUDE_SCALE_KM, "Dx": DISTANCE_SCALE_KM, "Dy": DISTANCE_SCALE_KM, "Dz": DISTANCE_SCALE_KM,
+                "D": DISTANCE_SCALE_KM}
+
+
 ANGLE_ENCODINGS = ("raw", "sincos")
 """How the observation gives the angles that wrap at ±π: as angles (the paper), or sin and cos."""
 
@@ -103,11 +133,23 @@ def features(angle_encoding: str = "raw") -> tuple[str, ...]:
     return FEATURES if angle_encoding == "raw" else SINCOS_FEATURES
 
 
-def observation_bounds(window: int, angle_encoding: str = "raw") -> tuple[np.ndarray, np.ndarray]:
+def _check_distance_encoding(distance_encoding: str) -> None:
+    if distance_encoding not in DISTANCE_ENCODINGS:
+        raise ValueError(
+            f"distance_encoding must be one of {', '.join(DISTANCE_ENCODINGS)}, got {distance_encoding!r}")
+
+
+def observation_bounds(window: int, angle_encoding: str = "raw",
+                       distance_encoding: str = "linear") -> tuple[np.ndarray, np.ndarray]:
     """Low and high arrays of shape (window, features) for the observation space."""
+    _check_distance_encoding(distance_encoding)
     names = features(angle_encoding)
-    low = np.array([FEATURE_BOUNDS[f][0] for f in names], dtype=np.float32)
-    high = np.array([FEATURE_BOUNDS[f][1] for f in names], dtype=np.float32)
+    bounds = dict(FEATURE_BOUNDS)
+    if distance_encoding == "symlog":
+        for f in DISTANCE_FEATURES:
+            bounds[f] = tuple(symlog_km(b * _KM_PER_UNIT[f]) for b in FEATURE_BOUNDS[f])
+    low = np.array([bounds[f][0] for f in names], dtype=np.float32)
+    high = np.array([bounds[f][1] for f in names], dtype=np.float32)
     return np.tile(low, (window, 1)), np.tile(high, (window, 1))
 
 
@@ -147,16 +189,39 @@ def frame_sincos(state: AircraftState, geometry: RelativeGeometry) -> list[float
 
 
 FRAMES = {"raw": frame, "sincos": frame_sincos}
-"""The frame function of each angle encoding."""
+"""The frame function of each angle encoding (with the linear distances)."""
 
 
-def decode(newest: np.ndarray, angle_encoding: str = "raw") -> dict[str, float]:
-    """The 18 raw features (:data:`FEATURES`) by name from one frame of either encoding; an
-    angle given as sin and cos comes back as ``atan2(sin, cos)`` in (−π, π]."""
+def frame_function(angle_encoding: str = "raw", distance_encoding: str = "linear"):
+    """The frame function of an angle and a distance encoding: ``f(state, geometry) -> list``."""
+    names = features(angle_encoding)  # checks the angle encoding
+    _check_distance_encoding(distance_encoding)
+    base = FRAMES[angle_encoding]
+    if distance_encoding == "linear":
+        return base
+    where = [(names.index(f), _KM_PER_UNIT[f]) for f in DISTANCE_FEATURES]
+
+    def frame_symlog(state: AircraftState, geometry: RelativeGeometry) -> list[float]:
+        values = base(state, geometry)
+        for i, km in where:
+            values[i] = symlog_km(values[i] * km)
+        return values
+
+    return frame_symlog
+
+
+def decode(newest: np.ndarray, angle_encoding: str = "raw", distance_encoding: str = "linear") -> dict[str, float]:
+    """The 18 raw features (:data:`FEATURES`, the paper's scales) by name from one frame of any
+    encoding; an angle given as sin and cos comes back as ``atan2(sin, cos)`` in (−π, π], a
+    symlog distance as km / 10."""
+    _check_distance_encoding(distance_encoding)
     values = dict(zip(features(angle_encoding), (float(x) for x in newest)))
     for angle in WRAPPING_ANGLES:
         if angle not in values:
             values[angle] = math.atan2(values.pop(f"sin_{angle}"), values.pop(f"cos_{angle}"))
+    if distance_encoding == "symlog":
+        for f in DISTANCE_FEATURES:
+            values[f] = symexp_km(values[f]) / _KM_PER_UNIT[f]
     return {f: values[f] for f in FEATURES}
 
 

@@ -71,6 +71,8 @@ class CompareArgs:
     # The MDP options of every run (see ``sesac train --help``; docs/DESIGN.md, "MDP options").
     angle_encoding: Literal["raw", "sincos"] = "raw"
     """The observation's wrapping angles: raw (the paper) or sincos (see ``sesac train --angle-encoding``)."""
+    distance_encoding: Literal["linear", "symlog"] = "linear"
+    """The observation's altitude and distances: linear (the paper) or symlog (see ``sesac train --distance-encoding``)."""
     pam_overshoot: Literal["aa", "passed"] = "aa"
     """PAM's failure "AA > 90 deg": aa (ours) or passed (see ``sesac train --pam-overshoot``)."""
     mtcm_aspect_angle: Literal["3d", "2d"] = "3d"
@@ -153,7 +155,7 @@ class Grid:
         )
 
 
-TRAIN_OPTIONS = ("angle_encoding", "pam_overshoot", "mtcm_aspect_angle", "mtcm_success_ends", "mtcm_cone_reward", "max_time_s",
+TRAIN_OPTIONS = ("angle_encoding", "distance_encoding", "pam_overshoot", "mtcm_aspect_angle", "mtcm_success_ends", "mtcm_cone_reward", "max_time_s",
                  "reward_scale", "shaping_scale")
 """The settings of ``sesac compare`` that pass unchanged to every run's ``TrainConfig`` (PPO's too)."""
 
