@@ -35,6 +35,7 @@ def test_presets_are_one_config_with_parts_switched_on():
         "sesac": ("sac", True, True, True),
         "sesac-plus": ("sac", True, True, True),
         "sesac-plus2": ("sac", True, True, True),
+        "sesac-plus3": ("sac", True, True, True),
     }
     assert all(isinstance(preset(m), AgentConfig) for m in METHODS)
     # Ours differs from SeSAC in exactly the two settings DESIGN.md justifies.
@@ -48,9 +49,19 @@ def test_presets_are_one_config_with_parts_switched_on():
     cur = plus.curriculum
     assert dataclasses.replace(plus2, sac=dataclasses.replace(plus2.sac, critic_lr=1e-3), curriculum=cur) == plus
     # ... and, on MTCM only, the streak cone reward, where the command leaves it unset.
-    assert preset_mdp("sesac-plus2", "mtcm") == {"mtcm_cone_reward": "streak"}
+    assert preset_mdp("sesac-plus2", "mtcm") == preset_mdp("sesac-plus3", "mtcm") == {"mtcm_cone_reward": "streak"}
     assert all(preset_mdp(m, mission) == {"mtcm_cone_reward": "every"}
-               for m in METHODS for mission in ("pam", "mtcm") if (m, mission) != ("sesac-plus2", "mtcm"))
+               for m in METHODS for mission in ("pam", "mtcm")
+               if (m, mission) not in (("sesac-plus2", "mtcm"), ("sesac-plus3", "mtcm")))
+    # sesac-plus3 is sesac-plus2 with the whole-run replay and two gradient steps per step: the
+    # settings of the results/screen-utd runs, made with flags.
+    plus3 = preset("sesac-plus3")
+    assert (plus3.sac.replay_capacity, plus3.sac.updates_per_step) == (600_000, 2)
+    assert dataclasses.replace(plus3, sac=dataclasses.replace(plus3.sac, replay_capacity=100_000, updates_per_step=1)) == plus2
+    for mission in ("pam", "mtcm"):
+        flags = TrainConfig(mission=mission, method="sesac-plus2", replay_capacity=600_000, updates_per_step=2)
+        ours = TrainConfig(mission=mission, method="sesac-plus3")
+        assert flags.agent == ours.agent and flags.env_settings == ours.env_settings
 
 
 def test_a_method_chooses_its_mdp_reading_where_the_command_leaves_it_unset():

@@ -23,12 +23,13 @@ CoolDownMode = Literal["cumulative", "consecutive"]
 Mission = Literal["pam", "mtcm"]
 MISSIONS: tuple[str, ...] = get_args(Mission)
 """The missions: precision approach (Table 5) and moving-target chase (Table 6)."""
-Method = Literal["ppo", "sac", "sac-p", "sac-pc", "sesac", "sesac-plus", "sesac-plus2"]
+Method = Literal["ppo", "sac", "sac-p", "sac-pc", "sesac", "sesac-plus", "sesac-plus2", "sesac-plus3"]
 METHODS: tuple[str, ...] = get_args(Method)
 """Every preset (the rows of Tables 5 and 6): the paper's five in its order, then ours
 (``sesac-plus``: SeSAC with a working τ and criterion relabeling; ``sesac-plus2``: sesac-plus
-with a slower critic, a windowed level-up and MTCM's streak cone reward; docs/DESIGN.md lists each
-deviation with the ablation behind it)."""
+with a slower critic, a windowed level-up and MTCM's streak cone reward; ``sesac-plus3``:
+sesac-plus2 with a replay buffer that keeps the whole run and two gradient steps per environment
+step; docs/DESIGN.md lists each deviation with the ablation behind it)."""
 PAPER_METHODS: tuple[str, ...] = METHODS[:5]
 """The paper's five methods, with the paper's settings (Tables 3 and 4)."""
 SUCCESS_SCORE = 490.0
@@ -245,6 +246,12 @@ _PRESET_FLAGS: dict[str, dict[str, object]] = {
     # (results/screen-streak).
     "sesac-plus2": dict(algorithm="sac", positive_buffer=True, cool_down_alpha=True, stepwise_curriculum=True,
                         sac=dict(tau=5e-3, relabel=True, critic_lr=3e-4), windows=dict(pam=10, mtcm=20)),
+    # sesac-plus2 and two more (docs/DESIGN.md, "sesac-plus3"): a replay buffer of 6e5 slots, the
+    # whole run (results/screen-replay), and two gradient steps per environment step
+    # (results/screen-utd).
+    "sesac-plus3": dict(algorithm="sac", positive_buffer=True, cool_down_alpha=True, stepwise_curriculum=True,
+                        sac=dict(tau=5e-3, relabel=True, critic_lr=3e-4, replay_capacity=600_000, updates_per_step=2),
+                        windows=dict(pam=10, mtcm=20)),
 }
 
 CURRICULUM_METHODS: tuple[str, ...] = tuple(m for m in METHODS if _PRESET_FLAGS[m].get("stepwise_curriculum"))
@@ -252,6 +259,7 @@ CURRICULUM_METHODS: tuple[str, ...] = tuple(m for m in METHODS if _PRESET_FLAGS[
 
 _PRESET_MDP: dict[str, dict[str, object]] = {
     "sesac-plus2": dict(mtcm_cone_reward="streak"),
+    "sesac-plus3": dict(mtcm_cone_reward="streak"),
 }
 """MDP readings a method chooses where the command leaves them unset (``None``); every other
 method flies the defaults of :data:`MDP_DEFAULTS`."""
@@ -273,8 +281,8 @@ def preset_mdp(name: str, mission: str) -> dict[str, object]:
 
 
 def preset(name: str) -> AgentConfig:
-    """The configuration of a method: the paper's ppo, sac, sac-p, sac-pc, sesac, or our sesac-plus
-    and sesac-plus2 (their MDP readings: :func:`preset_mdp`)."""
+    """The configuration of a method: the paper's ppo, sac, sac-p, sac-pc, sesac, or our sesac-plus,
+    sesac-plus2 and sesac-plus3 (their MDP readings: :func:`preset_mdp`)."""
     try:
         flags = dict(_PRESET_FLAGS[name])
     except KeyError:
@@ -323,7 +331,8 @@ class TrainConfig:
     """Mission: precision approach (pam) or moving-target chase (mtcm)."""
     method: Method = "sesac"
     """Method preset: the paper's ppo, sac, sac-p, sac-pc, sesac, or ours: sesac-plus (tau 5e-3,
-    relabeling) and sesac-plus2 (sesac-plus, critic lr 3e-4, windowed level-up, MTCM streak cone reward)."""
+    relabeling), sesac-plus2 (sesac-plus, critic lr 3e-4, windowed level-up, MTCM streak cone reward)
+    and sesac-plus3 (sesac-plus2, replay 6e5, two gradient steps per environment step)."""
     episodes: int = 3000
     """Episodes to run (the paper: 3000)."""
     seed: int = 0
@@ -371,7 +380,7 @@ class TrainConfig:
     """MTCM's cone reward: every, +100 on every cone step (the paper's), or streak, a step that
     breaks a streak short of success takes its +100s back, so only a completed streak pays (a
     variant against farming the cone; MTCM only, with --mtcm-success-ends). None: the method's
-    (sesac-plus2: streak; the others: every); config.yaml records the value flown."""
+    (sesac-plus2 and sesac-plus3: streak; the others: every); config.yaml records the value flown."""
     max_time_s: float | None = None
     """Time limit of an episode [s]; None: the mission's (PAM 120, MTCM 180)."""
     # Method-specific overrides; None keeps the preset's value.

@@ -33,6 +33,7 @@ METHOD_COLORS = {
     "sesac": "tab:red",
     "sesac-plus": "tab:brown",
     "sesac-plus2": "black",
+    "sesac-plus3": "tab:cyan",
 }
 
 

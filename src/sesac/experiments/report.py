@@ -38,7 +38,8 @@ from sesac.metrics import DEFAULT_RESAMPLES, SPLIT_ENTIRE, SPLIT_FINAL, Interval
 from sesac.run_folder import CONFIG_FILE, EPISODES_FILE, SUMMARY_FILE, config_value, is_finished, read_config, read_episodes
 
 MISSION_TITLES = {"pam": "PAM (precision approach)", "mtcm": "MTCM (moving-target chase)"}
-METHOD_LABELS = {"ppo": "PPO", "sac": "SAC", "sac-p": "SAC-P", "sac-pc": "SAC-PC", "sesac": "SeSAC", "sesac-plus": "SeSAC+", "sesac-plus2": "SeSAC+2"}
+METHOD_LABELS = {"ppo": "PPO", "sac": "SAC", "sac-p": "SAC-P", "sac-pc": "SAC-PC", "sesac": "SeSAC", "sesac-plus": "SeSAC+", "sesac-plus2": "SeSAC+2",
+                 "sesac-plus3": "SeSAC+3"}
 
 
 @dataclass(frozen=True)
