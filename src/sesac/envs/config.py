@@ -7,7 +7,7 @@ from dataclasses import dataclass, field
 from typing import ClassVar
 
 from sesac.envs.criteria import MtcmCriterion, PamCriterion
-from sesac.envs.observation import ANGLE_ENCODINGS, DISTANCE_ENCODINGS
+from sesac.envs.observation import ANGLE_ENCODINGS, check_distance_encoding
 from sesac.envs.rewards import PAM_OVERSHOOTS
 from sesac.envs.starts import ChaseStart, Start, StartRanges, start_ranges, with_wind
 from sesac.sim.simulation import InitialCondition
@@ -53,9 +53,7 @@ class FlightConfig:
             raise ValueError(f"altitude_floor_km must be non-negative, got {self.altitude_floor_km!r}")
         if self.angle_encoding not in ANGLE_ENCODINGS:
             raise ValueError(f"angle_encoding must be one of {', '.join(ANGLE_ENCODINGS)}, got {self.angle_encoding!r}")
-        if self.distance_encoding not in DISTANCE_ENCODINGS:
-            raise ValueError(
-                f"distance_encoding must be one of {', '.join(DISTANCE_ENCODINGS)}, got {self.distance_encoding!r}")
+        check_distance_encoding(self.distance_encoding)
 
     @property
     def sim_steps_per_action(self) -> int:

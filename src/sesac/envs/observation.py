@@ -133,7 +133,8 @@ def features(angle_encoding: str = "raw") -> tuple[str, ...]:
     return FEATURES if angle_encoding == "raw" else SINCOS_FEATURES
 
 
-def _check_distance_encoding(distance_encoding: str) -> None:
+def check_distance_encoding(distance_encoding: str) -> None:
+    """A ValueError naming the setting unless ``distance_encoding`` is one of :data:`DISTANCE_ENCODINGS`."""
     if distance_encoding not in DISTANCE_ENCODINGS:
         raise ValueError(
             f"distance_encoding must be one of {', '.join(DISTANCE_ENCODINGS)}, got {distance_encoding!r}")
@@ -142,7 +143,7 @@ def _check_distance_encoding(distance_encoding: str) -> None:
 def observation_bounds(window: int, angle_encoding: str = "raw",
                        distance_encoding: str = "linear") -> tuple[np.ndarray, np.ndarray]:
     """Low and high arrays of shape (window, features) for the observation space."""
-    _check_distance_encoding(distance_encoding)
+    check_distance_encoding(distance_encoding)
     names = features(angle_encoding)
     bounds = dict(FEATURE_BOUNDS)
     if distance_encoding == "symlog":
@@ -195,7 +196,7 @@ FRAMES = {"raw": frame, "sincos": frame_sincos}
 def frame_function(angle_encoding: str = "raw", distance_encoding: str = "linear"):
     """The frame function of an angle and a distance encoding: ``f(state, geometry) -> list``."""
     names = features(angle_encoding)  # checks the angle encoding
-    _check_distance_encoding(distance_encoding)
+    check_distance_encoding(distance_encoding)
     base = FRAMES[angle_encoding]
     if distance_encoding == "linear":
         return base
@@ -214,7 +215,7 @@ def decode(newest: np.ndarray, angle_encoding: str = "raw", distance_encoding: s
     """The 18 raw features (:data:`FEATURES`, the paper's scales) by name from one frame of any
     encoding; an angle given as sin and cos comes back as ``atan2(sin, cos)`` in (−π, π], a
     symlog distance as km / 10."""
-    _check_distance_encoding(distance_encoding)
+    check_distance_encoding(distance_encoding)
     values = dict(zip(features(angle_encoding), (float(x) for x in newest)))
     for angle in WRAPPING_ANGLES:
         if angle not in values:
