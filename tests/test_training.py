@@ -67,7 +67,7 @@ class _CrashAt(ToyReachEnv):
     ("method", "update_schedule", "extra"),
     [("sesac", "episode", {}), ("sac", "step", {}), ("ppo", "episode", {}), ("sesac", "episode", {"relabel": True}),
      ("sesac-plus", "episode", {}), ("sesac-plus", "episode", {"reward_scale": 0.1, "shaping_scale": 5.0}),
-     ("sesac-plus2", "episode", {}), ("sesac-plus3", "episode", {}),
+     ("sesac-plus2", "episode", {}), ("sesac-plus3", "episode", {}), ("sesac-plus3", "episode", {"actor_average": 0.3}),
      ("ppo", "episode", {"ppo_normalize_reward": True})],
 )
 def test_resume_equals_uninterrupted(tmp_path, method, update_schedule, extra):
@@ -82,7 +82,10 @@ def test_resume_equals_uninterrupted(tmp_path, method, update_schedule, extra):
     summary = train(part, env=toy())
     assert summary["finished"] is True
     assert rows(tmp_path / "part") == rows(tmp_path / "full")
-    assert (tmp_path / "part" / "policy.msgpack").read_bytes() == (tmp_path / "full" / "policy.msgpack").read_bytes()
+    assert (tmp_path / "full" / "policy_average.msgpack").exists() == ("actor_average" in extra)
+    for name in ("policy.msgpack", "policy_average.msgpack"):
+        if (tmp_path / "full" / name).exists() or (tmp_path / "part" / name).exists():
+            assert (tmp_path / "part" / name).read_bytes() == (tmp_path / "full" / name).read_bytes()
     if method != "ppo":
         assert float(rows(tmp_path / "full")[-1]["updates"]) > 0
 
@@ -467,3 +470,30 @@ def test_the_learner_trains_on_scaled_rewards_and_the_log_keeps_the_envs(tmp_pat
     terminal = np.round(env_rewards, -2)
     assert np.count_nonzero(terminal) >= 1 and np.count_nonzero(terminal == 0) >= 10
     assert np.allclose(stored, 0.5 * (4.0 * (env_rewards - terminal) + terminal), rtol=1e-5, atol=1e-6)
+
+
+def test_actor_average_is_saved_and_evaluated_beside_the_last_actor(tmp_path):
+    from sesac.evaluation import EvaluateArgs
+
+    plain = cfg_for(tmp_path, "plain", episodes=6)
+    train(plain, env=toy())
+    with pytest.raises(ValueError, match="--actor .*policy_average.msgpack"):
+        EvaluateArgs(plain.out, actor="average").validate()
+    averaged = cfg_for(tmp_path, "averaged", episodes=6, actor_average=0.5)
+    train(averaged, env=toy())
+    assert rows(averaged.out) == rows(plain.out)  # learning is unchanged
+    assert (averaged.out / "policy.msgpack").read_bytes() == (plain.out / "policy.msgpack").read_bytes()
+    assert (averaged.out / "policy_average.msgpack").read_bytes() != (averaged.out / "policy.msgpack").read_bytes()
+    EvaluateArgs(averaged.out, actor="average").validate()
+    result = evaluate(averaged.out, episodes=2, env=toy(), actor="average")
+    assert result["actor"] == "average"
+    assert (averaged.out / "eval" / "average" / "results.json").exists()
+    assert not (averaged.out / "eval" / "results.json").exists()
+
+
+def test_actor_average_is_checked_and_sac_only(tmp_path):
+    for bad in (0.0, 1.5):
+        with pytest.raises(ValueError, match="--actor-average"):
+            cfg_for(tmp_path, actor_average=bad)
+    with pytest.raises(ValueError, match="--actor-average"):
+        cfg_for(tmp_path, method="ppo", actor_average=0.1)

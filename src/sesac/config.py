@@ -75,6 +75,11 @@ class SACConfig:
     updates_per_step: int = 1
     """Gradient steps per environment step (Algorithm 1: one; more reuse each flight harder, as
     REDQ and DroQ do, at that many times the update cost)."""
+    actor_average: float | None = None
+    """Weight of each episode's actor in an exponential average of the actor's parameters, taken
+    at every episode's end once learning has started and saved as ``policy_average.msgpack``
+    (None: no average, the paper; a variant against a final policy that its last updates broke:
+    0.1 averages about the last 10 episodes). Acting and learning never use it."""
     positive_capacity: int = 100_000
     """Positive buffer size in stored frames (Table 3)."""
     positive_ratio: float = 0.75
@@ -401,6 +406,10 @@ class TrainConfig:
     """Override: SAC gradient steps per environment step (Algorithm 1: 1; SAC family)."""
     tau: float | None = None
     """Override: Polyak factor (SAC)."""
+    actor_average: float | None = None
+    """Override: keep an exponential average of the actor over episodes, this the weight of the
+    newest, saved as policy_average.msgpack for ``sesac evaluate --actor average`` (a variant,
+    not the paper; SAC family)."""
     success_score: float | None = None
     """Override: R_s."""
     reward_scale: float | None = None
@@ -449,6 +458,7 @@ class TrainConfig:
                 "replay_capacity",
                 "updates_per_step",
                 "tau",
+                "actor_average",
                 "cool_down_threshold",
                 "critic_lr_final",
                 "alpha_cool",
@@ -502,6 +512,7 @@ class TrainConfig:
             ("--replay-capacity", self.replay_capacity, lambda x: 1_000 <= x <= 10_000_000, "in [1000, 10000000] slots"),
             ("--updates-per-step", self.updates_per_step, lambda x: 1 <= x <= 16, "in [1, 16]"),
             ("--tau", self.tau, lambda x: 0.0 < x <= 1.0, "in (0, 1]"),
+            ("--actor-average", self.actor_average, lambda x: 0.0 < x <= 1.0, "in (0, 1] (the newest actor's weight)"),
             ("--success-score", self.success_score, finite, "a finite number"),
             ("--reward-scale", self.reward_scale, lambda x: x > 0.0 and finite(x), "a positive number"),
             ("--shaping-scale", self.shaping_scale, lambda x: x >= 0.0 and finite(x), "a number at least 0"),
@@ -517,6 +528,7 @@ class TrainConfig:
         for option, given, why in (("--relabel", self.relabel, "PPO keeps no buffer"),
                                    ("--replay-capacity", self.replay_capacity is not None, "PPO keeps no buffer"),
                                    ("--updates-per-step", self.updates_per_step is not None, "PPO's epochs are its own"),
+                                   ("--actor-average", self.actor_average is not None, "a SAC-family variant"),
                                    ("--critic-lr-final", self.critic_lr_final is not None, "PPO has no Q critic"),
                                    ("--critic-layer-norm", self.critic_layer_norm, "PPO has no Q critic")):
             if given:

@@ -20,7 +20,7 @@ import tyro
 
 from sesac.checks import check_out_dir, require
 from sesac.rollout import episode_seed, make_env, rollout
-from sesac.run_folder import CONFIG_FILE, EVAL_DIR, POLICY_FILE, load_train_config, read_policy
+from sesac.run_folder import CONFIG_FILE, EVAL_DIR, POLICY_FILE, POLICY_FILES, load_train_config, read_policy
 
 # ---- sesac evaluate -------------------------------------------------------------------------------
 @dataclass(frozen=True)
@@ -42,6 +42,9 @@ class EvaluateArgs:
     1: as in training; 0.1: is the flight robust to small perturbations?)."""
     suite: Literal["nominal", "randomized", "wind"] | None = None
     """Fly a held-out suite of starts (sesac.suites; --seed plays no part) instead of the nominal start; the files go to RUN/eval/suite-<name> unless --out."""
+    actor: Literal["last", "average"] = "last"
+    """Which actor flies: the last one (policy.msgpack), or the average of a run trained with
+    --actor-average (policy_average.msgpack; its files go to RUN/eval/average unless --out)."""
 
     def __post_init__(self) -> None:
         """Range checks, each a one-line ValueError naming the option (sesac.checks)."""
@@ -59,8 +62,11 @@ class EvaluateArgs:
             if not (run / name).is_file():
                 why = " (is the run finished?)" if name == POLICY_FILE else ""
                 raise ValueError(f"RUN must be a run folder of `sesac train`, got {str(run)!r}: it has no {name}{why}")
-        out = eval_dir(run, self.out, self.suite)
-        option = "--out" if self.out is not None else f"--out (default {eval_dir(Path('RUN'), None, self.suite)})"
+        if not (run / POLICY_FILES[self.actor]).is_file():
+            raise ValueError(f"--actor must name an actor the run saved, got {self.actor!r}: {str(run)!r} has no "
+                             f"{POLICY_FILES[self.actor]} (train with --actor-average W to keep one)")
+        out = eval_dir(run, self.out, self.suite, self.actor)
+        option = "--out" if self.out is not None else f"--out (default {eval_dir(Path('RUN'), None, self.suite, self.actor)})"
         check_out_dir(out, option)
         if not self.force:
             check_no_evaluation(out, option)
@@ -74,12 +80,13 @@ class EvaluationExistsError(ValueError):
     """The output folder already holds an evaluation (nothing is overwritten without ``force``)."""
 
 
-def eval_dir(run_dir: Path, out: str | Path | None, suite: str | None = None) -> Path:
+def eval_dir(run_dir: Path, out: str | Path | None, suite: str | None = None, actor: str = "last") -> Path:
     """The folder an evaluation of ``run_dir`` writes to: ``out``, or ``run_dir/eval`` (a suite's:
-    ``run_dir/eval/suite-<name>``)."""
+    ``run_dir/eval/suite-<name>``; the averaged actor's: under ``run_dir/eval/average``)."""
     if out is not None:
         return Path(out)
-    return Path(run_dir) / EVAL_DIR if suite is None else Path(run_dir) / EVAL_DIR / f"suite-{suite}"
+    base = Path(run_dir) / EVAL_DIR if actor == "last" else Path(run_dir) / EVAL_DIR / actor
+    return base if suite is None else base / f"suite-{suite}"
 
 
 def check_no_evaluation(out_dir: Path, option: str = "--out") -> None:
@@ -92,8 +99,9 @@ def check_no_evaluation(out_dir: Path, option: str = "--out") -> None:
         )
 
 
-def load_policy(run_dir: Path, obs_shape: tuple[int, ...], action_dim: int):
-    """(actor network, parameters) of ``run_dir/policy.msgpack``."""
+def load_policy(run_dir: Path, obs_shape: tuple[int, ...], action_dim: int, actor_file: str = "last"):
+    """(actor network, parameters) of ``run_dir/policy.msgpack`` (``actor_file="average"``: of
+    ``policy_average.msgpack``)."""
     import jax
 
     from sesac.agents.networks import make_actor
@@ -101,20 +109,20 @@ def load_policy(run_dir: Path, obs_shape: tuple[int, ...], action_dim: int):
     agent = load_train_config(run_dir).agent
     actor = make_actor(agent.network, action_dim, state_dependent_std=agent.algorithm == "sac")
     template = actor.init(jax.random.PRNGKey(0), tuple(obs_shape))
-    return actor, read_policy(run_dir, template)
+    return actor, read_policy(run_dir, template, actor_file)
 
 
-def policy_pilot(run_dir: Path, env, action_noise: float = 0.0, seed: int = 0):
+def policy_pilot(run_dir: Path, env, action_noise: float = 0.0, seed: int = 0, actor_file: str = "last"):
     """``(act, to_env)`` of a run's final policy for :func:`sesac.rollout.rollout`: the action is
     ``tanh`` of the actor's mean (deterministic), mapped onto the env's action box. With
     ``action_noise`` > 0 it is ``tanh(mean + action_noise * std * N(0, 1))``, the draws seeded by
-    ``seed``."""
+    ``seed``. ``actor_file``: the last actor or the average (:func:`load_policy`)."""
     import jax
     import jax.numpy as jnp
 
     from sesac.agents.networks import to_env_action
 
-    actor, params = load_policy(run_dir, env.observation_space.shape, int(np.prod(env.action_space.shape)))
+    actor, params = load_policy(run_dir, env.observation_space.shape, int(np.prod(env.action_space.shape)), actor_file)
     low, high = env.action_space.low, env.action_space.high
     to_env = lambda a: to_env_action(a, low, high)  # noqa: E731
     if action_noise == 0.0:
@@ -133,11 +141,12 @@ def policy_pilot(run_dir: Path, env, action_noise: float = 0.0, seed: int = 0):
 
 def evaluate(
     run_dir: str | Path, episodes: int = 10, seed: int = 0, *, env=None, out: str | Path | None = None, force: bool = False,
-    action_noise: float = 0.0,
+    action_noise: float = 0.0, actor: str = "last",
 ) -> dict[str, Any]:
     """Fly ``episodes`` episodes under the final goal; results dict (also results.json).
 
-    The policy is deterministic, or with ``action_noise`` sampled (:func:`policy_pilot`).
+    The policy is deterministic, or with ``action_noise`` sampled (:func:`policy_pilot`);
+    ``actor``: the last actor or the average (``"average"``, files under ``run_dir/eval/average``).
 
     The files go to ``out`` (default ``run_dir/eval``); one that already holds an evaluation is
     an :class:`EvaluationExistsError` unless ``force``, so an earlier result is never lost.
@@ -146,14 +155,14 @@ def evaluate(
     from sesac.viz.trajectory import plot_trajectory
 
     run_dir = Path(run_dir)
-    out_dir = eval_dir(run_dir, out)
+    out_dir = eval_dir(run_dir, out, actor=actor)
     if not force:
         check_no_evaluation(out_dir)
     cfg = load_train_config(run_dir)
     if env is None:
         env = make_env(cfg)
     final = Schedule.for_mission(cfg.mission, cfg.agent.curriculum).levels[-1]
-    act, to_env = policy_pilot(run_dir, env, action_noise, seed)
+    act, to_env = policy_pilot(run_dir, env, action_noise, seed, actor)
     out_dir.mkdir(parents=True, exist_ok=True)
 
     scores, successes, first = [], [], None
@@ -172,6 +181,7 @@ def evaluate(
         "episodes": episodes,
         "seed": seed,
         "action_noise": action_noise,
+        "actor": actor,
         "success_rate": float(np.mean(successes)),
         "successes": int(np.sum(successes)),
         "mean_score": float(scores_a.mean()),
@@ -197,7 +207,8 @@ def evaluate(
     return result
 
 
-def evaluate_suite(run_dir: str | Path, suite: str, episodes: int, out: str | Path | None = None) -> dict[str, Any]:
+def evaluate_suite(run_dir: str | Path, suite: str, episodes: int, out: str | Path | None = None,
+                   actor: str = "last") -> dict[str, Any]:
     """Fly a run's final policy through a held-out suite (:mod:`sesac.suites`) under the final
     goal; write ``results.json``, ``suite.csv`` and ``suite_map.png`` to ``out`` (default
     ``run_dir/eval/suite-<name>``) and return the results."""
@@ -209,11 +220,12 @@ def evaluate_suite(run_dir: str | Path, suite: str, episodes: int, out: str | Pa
     # The suite gives every episode its start and weather; the run's own distribution plays no part.
     env = make_env(dataclasses.replace(cfg, starts="nominal", wind="none"))
     final = Schedule.for_mission(cfg.mission, cfg.agent.curriculum).levels[-1]
-    act, to_env = policy_pilot(run_dir, env)
+    act, to_env = policy_pilot(run_dir, env, actor_file=actor)
     outcomes = fly_suite(env, act, suite_episodes(cfg.mission, suite, episodes), final, to_env=to_env)
     summary = {"run_dir": str(run_dir), "mission": cfg.mission, "method": cfg.method, "seed": cfg.seed,
-               "trained_on": {"starts": cfg.starts, "wind": cfg.wind}, "suite": suite} | summarize_suite(outcomes)
-    out_dir = eval_dir(run_dir, out, suite)
+               "trained_on": {"starts": cfg.starts, "wind": cfg.wind}, "suite": suite,
+               "actor": actor} | summarize_suite(outcomes)
+    out_dir = eval_dir(run_dir, out, suite, actor)
     summary["files"] = write_suite(outcomes, summary, out_dir, f"{cfg.mission} {cfg.method} seed {cfg.seed}, {suite} suite")
     return summary
 
@@ -223,11 +235,14 @@ def evaluate_cli(args: EvaluateArgs) -> int:
     if args.suite is not None:
         from sesac.suites import print_suite
 
-        r = evaluate_suite(args.run_dir, args.suite, args.episodes, out=args.out)
+        r = evaluate_suite(args.run_dir, args.suite, args.episodes, out=args.out, actor=args.actor)
         print_suite(r, f"{r['mission']} {r['method']} seed {r['seed']}")
         return 0
-    r = evaluate(args.run_dir, args.episodes, args.seed, out=args.out, force=args.force, action_noise=args.action_noise)
+    r = evaluate(args.run_dir, args.episodes, args.seed, out=args.out, force=args.force, action_noise=args.action_noise,
+                 actor=args.actor)
     noise = "deterministic" if r["action_noise"] == 0.0 else f"actions sampled with {r['action_noise']:g} x the policy's std"
+    if r["actor"] != "last":
+        noise += f", the {r['actor']} actor"
     print(
         f"{r['episodes']} episodes ({noise}): success rate {r['success_rate']:.0%}, score mean {r['mean_score']:.2f} "
         f"(std {r['std_score']:.2f}, min {r['min_score']:.2f}, max {r['max_score']:.2f})"

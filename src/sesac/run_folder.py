@@ -8,6 +8,7 @@ RUN/
   checkpoints/latest.npz   the latest checkpoint, written atomically
   trajectories/epNNNNN.npz the trajectories of some episodes
   policy.msgpack       the final actor parameters (flax's msgpack format)
+  policy_average.msgpack  with --actor-average: the exponential average of the actor
   summary.json         written last, only when every episode has run: marks the run finished
   eval/                what ``sesac evaluate RUN`` writes
 ```
@@ -44,6 +45,9 @@ CONFIG_FILE = "config.yaml"
 EPISODES_FILE = "episodes.csv"
 SUMMARY_FILE = "summary.json"
 POLICY_FILE = "policy.msgpack"
+AVERAGE_POLICY_FILE = "policy_average.msgpack"
+POLICY_FILES = {"last": POLICY_FILE, "average": AVERAGE_POLICY_FILE}
+"""The actor files of a finished run, by the name ``sesac evaluate --actor`` gives them."""
 CHECKPOINT_FILE = Path("checkpoints") / "latest.npz"
 TRAJECTORIES_DIR = "trajectories"
 TB_DIR = "tb"
@@ -123,7 +127,7 @@ ADDED_SETTINGS = {
     "mtcm_cone_reward": "every",
     "max_time_s": None, "reward_scale": None, "shaping_scale": None, "critic_lr_final": None,
     "replay_capacity": None, "updates_per_step": None, "ppo_normalize_reward": None,
-    "distance_encoding": "linear",
+    "distance_encoding": "linear", "actor_average": None,
 }
 """Settings newer than some run folders, with the value a folder without them was made with."""
 
@@ -134,7 +138,7 @@ ADDED_AGENT_SETTINGS = {"reward_scale": 1.0, "shaping_scale": 1.0}
 """The same for the ``agent`` section."""
 
 ADDED_SAC_SETTINGS = {"relabel": False, "positive_reset_on_level_up": False, "critic_lr_final": None,
-                      "updates_per_step": 1}
+                      "updates_per_step": 1, "actor_average": None}
 """The same for the ``agent.sac`` section (results/grid was made before either)."""
 
 ADDED_PPO_SETTINGS = {"normalize_reward": False}
@@ -283,6 +287,7 @@ def extend(run_dir: Path, saved: dict[str, Any], episodes: int) -> None:
         # would make the next call return that summary as if the run were done.
         (run_dir / SUMMARY_FILE).unlink()
         (run_dir / POLICY_FILE).unlink(missing_ok=True)
+        (run_dir / AVERAGE_POLICY_FILE).unlink(missing_ok=True)
     _write_yaml(run_dir / CONFIG_FILE, dict(saved, episodes=episodes))
 
 
@@ -388,18 +393,19 @@ def trajectory_files(run_dir: str | Path) -> list[Path]:
     return sorted((Path(run_dir) / TRAJECTORIES_DIR).glob("ep*.npz"))
 
 
-def write_policy(run_dir: Path, actor_params) -> None:
-    """Write the final actor parameters to ``policy.msgpack``."""
+def write_policy(run_dir: Path, actor_params, actor: str = "last") -> None:
+    """Write the final actor parameters to ``policy.msgpack`` (``actor="average"``: the averaged
+    actor's to ``policy_average.msgpack``)."""
     from sesac.agents import serialization
 
-    (Path(run_dir) / POLICY_FILE).write_bytes(serialization.to_bytes(actor_params))
+    (Path(run_dir) / POLICY_FILES[actor]).write_bytes(serialization.to_bytes(actor_params))
 
 
-def read_policy(run_dir: str | Path, template):
-    """The actor parameters of ``policy.msgpack``, in the structure of ``template``."""
+def read_policy(run_dir: str | Path, template, actor: str = "last"):
+    """The actor parameters of ``policy.msgpack`` (or of ``actor``'s file), in the structure of ``template``."""
     from sesac.agents import serialization
 
-    return serialization.from_bytes(template, (Path(run_dir) / POLICY_FILE).read_bytes())
+    return serialization.from_bytes(template, (Path(run_dir) / POLICY_FILES[actor]).read_bytes())
 
 
 def write_summary(run_dir: Path, summary: dict[str, Any]) -> None:

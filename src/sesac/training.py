@@ -264,6 +264,8 @@ def train(
     if stopped:
         return {"finished": False, "episodes_done": start + n_this_call, "run_dir": str(run_dir)}
     run_folder.write_policy(run_dir, learner.actor_params)
+    if getattr(learner, "average_actor_params", None) is not None:
+        run_folder.write_policy(run_dir, learner.average_actor_params, "average")
     summary = summarize(run_folder.read_episodes(run_dir), agent_cfg.success_score)
     summary.update(
         {

@@ -230,3 +230,47 @@ def test_critic_lr_final_slows_the_critic_after_n_s_successes_at_the_final_goal(
 
 def make_plain_nets(learner):
     return sac.make_nets(4, learner.cfg.network, learner.cfg.sac, learner.cfg.gamma)
+
+
+def test_actor_average_blends_each_trained_episode_end_and_changes_nothing_else():
+    w = 0.25
+    plain, averaged = _learner("sac-pc"), _learner("sac-pc", actor_average=w)
+    actors = []
+    for i in range(4):
+        for learner in (plain, averaged):
+            _episode(learner, [500.0, 1.0] if i % 2 else [1.0, 2.0, 3.0], tag=0.1 * i)
+        actors.append(jax.tree_util.tree_map(np.asarray, averaged.state.actor_params))
+    # Learning is the same bit for bit: the average flows back nowhere.
+    for x, y in zip(jax.tree_util.tree_leaves(plain.state), jax.tree_util.tree_leaves(averaged.state)):
+        np.testing.assert_array_equal(x, y)
+    assert plain.average_actor_params is None
+    # By hand: the first trained actor starts it, then avg <- avg + w (actor - avg) at every episode end.
+    expected = actors[0]
+    for actor in actors[1:]:
+        expected = jax.tree_util.tree_map(lambda a, p: a + np.float32(w) * (p - a), expected, actor)
+    for x, y in zip(jax.tree_util.tree_leaves(averaged.average_actor_params), jax.tree_util.tree_leaves(expected)):
+        np.testing.assert_allclose(x, y, rtol=1e-6, atol=1e-7)
+    assert not all(np.array_equal(x, y) for x, y in zip(jax.tree_util.tree_leaves(averaged.average_actor_params),
+                                                         jax.tree_util.tree_leaves(actors[-1])))
+
+
+def test_actor_average_waits_for_the_first_update():
+    learner = _learner("sac-pc", actor_average=0.5)
+    learner.learning_starts = 100
+    _episode(learner, [1.0, 2.0], tag=0.1)
+    assert learner.n_updates == 0 and learner.average_actor_params is None
+
+
+def test_actor_average_survives_a_checkpoint(tmp_path):
+    a = _learner("sac-pc", actor_average=0.3)
+    for i in range(3):
+        _episode(a, [1.0, 2.0, 3.0], tag=0.1 * i)
+    arrays, meta = a.checkpoint()
+    save_checkpoint(tmp_path / "c.npz", arrays, {"learner": meta})
+    b = _learner("sac-pc", actor_average=0.3)
+    arrays2, meta2 = load_checkpoint(tmp_path / "c.npz")
+    b.restore(arrays2, meta2["learner"])
+    for learner in (a, b):
+        _episode(learner, [5.0, 6.0], tag=0.9)
+    for x, y in zip(jax.tree_util.tree_leaves(a.average_actor_params), jax.tree_util.tree_leaves(b.average_actor_params)):
+        np.testing.assert_array_equal(x, y)

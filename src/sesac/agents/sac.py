@@ -28,6 +28,7 @@ import optax
 from sesac.agents.buffers import (
     BufferArrays, EpisodeBuffer, MixedSampler, ReplayBuffer, Transitions, gather_transitions,
 )
+from sesac.agents import serialization
 from sesac.agents.checkpointing import core_checkpoint, core_restore
 from sesac.agents.cool_down import CoolDownAlpha
 from sesac.agents.networks import Actor, TwinCritic, make_actor, tanh_gaussian_sample
@@ -255,6 +256,12 @@ def _update_loop(state: SACState, key: jax.Array, metric_sum: jax.Array, n: jax.
     return jax.lax.fori_loop(0, n, step, (state, key, metric_sum))
 
 
+@jax.jit
+def _blend(average, params, weight: jax.Array):
+    """``average + weight * (params - average)``, leaf by leaf (one step of an exponential average)."""
+    return jax.tree_util.tree_map(lambda a, p: a + weight * (p - a), average, params)
+
+
 @partial(jax.jit, static_argnames=("actor", "deterministic"))
 def act(actor: Actor, actor_params, obs: jax.Array, key: jax.Array, deterministic: bool = False) -> jax.Array:
     """A unit-box action for one observation (or a batch): a sample, or ``tanh(mean)``."""
@@ -327,6 +334,7 @@ class SACLearner:
         self._metric_sum = jnp.zeros(len(METRIC_NAMES), jnp.float32)  # since the last episode's end
         self._n_pending = 0
         self._n_positive_drawn = 0  # batch members from the positive buffer, since the last episode's end
+        self.average_actor_params = None  # with SACConfig.actor_average, from the first trained episode on
 
     # ---- acting ------------------------------------------------------------------------------
     def act(self, obs: np.ndarray, deterministic: bool = False) -> np.ndarray:
@@ -381,7 +389,19 @@ class SACLearner:
             self._maybe_slow_critic()
         if self.update_schedule == "episode":
             self.train(n_steps * self.cfg.sac.updates_per_step)
+        self._update_average()
         return self._drain_metrics()
+
+    def _update_average(self) -> None:
+        # The average follows the actor only: nothing of it flows back, so a run with it learns
+        # exactly what the same run without it learns.
+        weight = self.cfg.sac.actor_average
+        if weight is None or self.n_updates == 0:
+            return
+        if self.average_actor_params is None:  # the first trained actor starts it (a copy: updates donate the state)
+            self.average_actor_params = jax.tree_util.tree_map(jnp.copy, self.state.actor_params)
+        else:
+            self.average_actor_params = _blend(self.average_actor_params, self.state.actor_params, jnp.float32(weight))
 
     def set_final_goal(self, final_goal: bool) -> None:
         """Whether the next episode flies under the final goal (the training loop calls it before
@@ -476,6 +496,8 @@ class SACLearner:
         """(arrays, plain values) that restore the learner exactly."""
         arrays, meta = core_checkpoint(self)
         meta["final_goal_successes"] = self.final_goal_successes
+        if self.average_actor_params is not None:
+            arrays["average_actor.msgpack"] = np.frombuffer(serialization.to_bytes(self.average_actor_params), np.uint8)
         for name, buf in (("replay", self.replay), ("positive", self.positive)):
             if buf is not None:
                 arrays.update({f"{name}/{k}": v for k, v in buf.state_dict().items()})
@@ -485,6 +507,10 @@ class SACLearner:
         """Undo :meth:`checkpoint`."""
         core_restore(self, arrays, meta)
         self.final_goal_successes = int(meta.get("final_goal_successes", 0))  # 0: a checkpoint from before
+        self.average_actor_params = None  # a checkpoint without one: the average starts again at the next episode
+        if "average_actor.msgpack" in arrays and self.cfg.sac.actor_average is not None:
+            self.average_actor_params = jax.tree_util.tree_map(
+                jnp.asarray, serialization.from_bytes(self.state.actor_params, arrays["average_actor.msgpack"].tobytes()))
         self._maybe_slow_critic()
         for name, buf in (("replay", self.replay), ("positive", self.positive)):
             if buf is not None:
