@@ -7,7 +7,7 @@ from dataclasses import dataclass, field
 from typing import ClassVar
 
 from sesac.envs.criteria import MtcmCriterion, PamCriterion
-from sesac.envs.observation import ANGLE_ENCODINGS, check_distance_encoding
+from sesac.envs.observation import check_angle_encoding, check_distance_encoding
 from sesac.envs.rewards import PAM_OVERSHOOTS
 from sesac.envs.starts import ChaseStart, Start, StartRanges, start_ranges, with_wind
 from sesac.sim.simulation import InitialCondition
@@ -51,8 +51,7 @@ class FlightConfig:
             raise ValueError(f"max_time_s must be positive, got {self.max_time_s!r}")
         if not self.altitude_floor_km >= 0.0:
             raise ValueError(f"altitude_floor_km must be non-negative, got {self.altitude_floor_km!r}")
-        if self.angle_encoding not in ANGLE_ENCODINGS:
-            raise ValueError(f"angle_encoding must be one of {', '.join(ANGLE_ENCODINGS)}, got {self.angle_encoding!r}")
+        check_angle_encoding(self.angle_encoding)
         check_distance_encoding(self.distance_encoding)
 
     @property

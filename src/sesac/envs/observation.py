@@ -128,9 +128,14 @@ SINCOS_FEATURES = tuple(
 
 def features(angle_encoding: str = "raw") -> tuple[str, ...]:
     """The feature names of a frame, in order, for an angle encoding."""
+    check_angle_encoding(angle_encoding)
+    return FEATURES if angle_encoding == "raw" else SINCOS_FEATURES
+
+
+def check_angle_encoding(angle_encoding: str) -> None:
+    """A ValueError naming the setting unless ``angle_encoding`` is one of :data:`ANGLE_ENCODINGS`."""
     if angle_encoding not in ANGLE_ENCODINGS:
         raise ValueError(f"angle_encoding must be one of {', '.join(ANGLE_ENCODINGS)}, got {angle_encoding!r}")
-    return FEATURES if angle_encoding == "raw" else SINCOS_FEATURES
 
 
 def check_distance_encoding(distance_encoding: str) -> None:
