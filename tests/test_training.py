@@ -497,3 +497,9 @@ def test_actor_average_is_checked_and_sac_only(tmp_path):
             cfg_for(tmp_path, actor_average=bad)
     with pytest.raises(ValueError, match="--actor-average"):
         cfg_for(tmp_path, method="ppo", actor_average=0.1)
+
+
+def test_cool_down_counts_is_sac_only(tmp_path):
+    assert cfg_for(tmp_path, cool_down_counts="final-goal").agent.sac.cool_down_counts == "final-goal"
+    with pytest.raises(ValueError, match="--cool-down-counts"):
+        cfg_for(tmp_path, method="ppo", cool_down_counts="final-goal")

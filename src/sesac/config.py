@@ -20,6 +20,7 @@ from sesac.envs.criteria import MtcmCriterion, PamCriterion
 
 Algorithm = Literal["sac", "ppo"]
 CoolDownMode = Literal["cumulative", "consecutive"]
+CoolDownCounts = Literal["every-level", "final-goal"]
 Mission = Literal["pam", "mtcm"]
 MISSIONS: tuple[str, ...] = get_args(Mission)
 """The missions: precision approach (Table 5) and moving-target chase (Table 6)."""
@@ -90,6 +91,10 @@ class SACConfig:
     """alpha_cool: the fixed temperature after the cool-down (Table 4)."""
     cool_down_mode: CoolDownMode = "cumulative"
     """Count every success (Algorithm 1) or only an unbroken run of them (the paper's text)."""
+    cool_down_counts: CoolDownCounts = "every-level"
+    """Which successes count towards N_s: those at every curriculum level (Algorithm 1, which so
+    fixes alpha at the easiest levels), or only those under the final goal (a variant: alpha is
+    tuned until the curriculum is done). ``n_successes`` in episodes.csv is this count."""
     critic_lr_final: float | None = None
     """Adam learning rate of the critics once N_s episodes have reached R_s under the final goal
     (None: critic_lr throughout, the paper; a variant: a fast critic while the curriculum moves,
@@ -426,6 +431,9 @@ class TrainConfig:
     """Override: alpha_cool."""
     cool_down_mode: CoolDownMode | None = None
     """Override: count successes cumulatively or consecutively for the cool-down."""
+    cool_down_counts: CoolDownCounts | None = None
+    """Override: the successes that count towards N_s, at every level (Algorithm 1) or only under
+    the final goal (a variant, not the paper; SAC family)."""
     positive_reset_on_level_up: bool | None = None
     """Override: empty the positive buffer at each curriculum level-up (a variant, not the paper)."""
     relabel: bool | None = None
@@ -463,6 +471,7 @@ class TrainConfig:
                 "critic_lr_final",
                 "alpha_cool",
                 "cool_down_mode",
+                "cool_down_counts",
                 "positive_reset_on_level_up",
                 "relabel",
             )
@@ -529,6 +538,7 @@ class TrainConfig:
                                    ("--replay-capacity", self.replay_capacity is not None, "PPO keeps no buffer"),
                                    ("--updates-per-step", self.updates_per_step is not None, "PPO's epochs are its own"),
                                    ("--actor-average", self.actor_average is not None, "a SAC-family variant"),
+                                   ("--cool-down-counts", self.cool_down_counts is not None, "PPO has no temperature"),
                                    ("--critic-lr-final", self.critic_lr_final is not None, "PPO has no Q critic"),
                                    ("--critic-layer-norm", self.critic_layer_norm, "PPO has no Q critic")):
             if given:

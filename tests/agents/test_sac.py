@@ -274,3 +274,15 @@ def test_actor_average_survives_a_checkpoint(tmp_path):
         _episode(learner, [5.0, 6.0], tag=0.9)
     for x, y in zip(jax.tree_util.tree_leaves(a.average_actor_params), jax.tree_util.tree_leaves(b.average_actor_params)):
         np.testing.assert_array_equal(x, y)
+
+
+@pytest.mark.parametrize(("counts", "frozen_after"), [("every-level", 3), ("final-goal", 5)])
+def test_cool_down_counts_successes_at_every_level_or_under_the_final_goal_only(counts, frozen_after):
+    learner = _learner("sac-pc", cool_down_threshold=3, cool_down_counts=counts)
+    frozen = []
+    for i in range(6):
+        learner.set_final_goal(i >= 2)  # two successes at an easier level, then the final goal
+        _episode(learner, [500.0], tag=0.1)
+        frozen.append(learner.cool_down.frozen)
+    assert frozen.index(True) + 1 == frozen_after
+    assert learner.cool_down.n_successes == (6 if counts == "every-level" else 4)

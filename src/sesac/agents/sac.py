@@ -382,7 +382,8 @@ class SACLearner:
         self.replay.end_episode()
         if self.positive is not None and score >= self.cfg.success_score:
             self.episode.flush_to(self.positive)
-        if self.cool_down.on_episode_end(score):
+        counts = self.final_goal or self.cfg.sac.cool_down_counts == "every-level"
+        if counts and self.cool_down.on_episode_end(score):
             self.state = self.state._replace(log_alpha=jnp.asarray(math.log(self.cool_down.alpha_cool), jnp.float32))
         if self.final_goal and score >= self.cfg.success_score:
             self.final_goal_successes += 1
