@@ -82,8 +82,8 @@ def test_resume_equals_uninterrupted(tmp_path, method, update_schedule, extra):
     summary = train(part, env=toy())
     assert summary["finished"] is True
     assert rows(tmp_path / "part") == rows(tmp_path / "full")
-    assert (tmp_path / "full" / "policy_average.msgpack").exists() == ("actor_average" in extra)
-    for name in ("policy.msgpack", "policy_average.msgpack"):
+    assert (tmp_path / "full" / "policy_last.msgpack").exists() == ("actor_average" in extra)
+    for name in ("policy.msgpack", "policy_last.msgpack"):
         if (tmp_path / "full" / name).exists() or (tmp_path / "part" / name).exists():
             assert (tmp_path / "part" / name).read_bytes() == (tmp_path / "full" / name).read_bytes()
     if method != "ppo":
@@ -472,23 +472,23 @@ def test_the_learner_trains_on_scaled_rewards_and_the_log_keeps_the_envs(tmp_pat
     assert np.allclose(stored, 0.5 * (4.0 * (env_rewards - terminal) + terminal), rtol=1e-5, atol=1e-6)
 
 
-def test_actor_average_is_saved_and_evaluated_beside_the_last_actor(tmp_path):
-    from sesac.evaluation import EvaluateArgs
-
+def test_actor_average_is_the_final_policy_and_the_last_actor_is_kept_beside_it(tmp_path):
     plain = cfg_for(tmp_path, "plain", episodes=6)
     train(plain, env=toy())
-    with pytest.raises(ValueError, match="--actor .*policy_average.msgpack"):
-        EvaluateArgs(plain.out, actor="average").validate()
+    assert not (plain.out / "policy_last.msgpack").exists()
     averaged = cfg_for(tmp_path, "averaged", episodes=6, actor_average=0.5)
     train(averaged, env=toy())
     assert rows(averaged.out) == rows(plain.out)  # learning is unchanged
-    assert (averaged.out / "policy.msgpack").read_bytes() == (plain.out / "policy.msgpack").read_bytes()
-    assert (averaged.out / "policy_average.msgpack").read_bytes() != (averaged.out / "policy.msgpack").read_bytes()
-    EvaluateArgs(averaged.out, actor="average").validate()
-    result = evaluate(averaged.out, episodes=2, env=toy(), actor="average")
-    assert result["actor"] == "average"
-    assert (averaged.out / "eval" / "average" / "results.json").exists()
-    assert not (averaged.out / "eval" / "results.json").exists()
+    # The last actor is the plain run's final one; the final policy is the average.
+    assert (averaged.out / "policy_last.msgpack").read_bytes() == (plain.out / "policy.msgpack").read_bytes()
+    assert (averaged.out / "policy.msgpack").read_bytes() != (plain.out / "policy.msgpack").read_bytes()
+    final = evaluate(averaged.out, episodes=2, env=toy())
+    last = evaluate(averaged.out, episodes=2, env=toy(), actor="last")
+    assert final["actor"] == "final" and last["actor"] == "last"
+    assert (averaged.out / "eval" / "results.json").exists() and (averaged.out / "eval" / "last" / "results.json").exists()
+    # A run without an average: its last actor is its final policy.
+    assert evaluate(plain.out, episodes=2, env=toy(), actor="last")["scores"] == evaluate(
+        plain.out, episodes=2, env=toy(), out=tmp_path / "plain-final")["scores"]
 
 
 def test_actor_average_is_checked_and_sac_only(tmp_path):

@@ -78,9 +78,10 @@ class SACConfig:
     REDQ and DroQ do, at that many times the update cost)."""
     actor_average: float | None = None
     """Weight of each episode's actor in an exponential average of the actor's parameters, taken
-    at every episode's end once learning has started and saved as ``policy_average.msgpack``
-    (None: no average, the paper; a variant against a final policy that its last updates broke:
-    0.1 averages about the last 10 episodes). Acting and learning never use it."""
+    at every episode's end once learning has started; the run's final policy
+    (``policy.msgpack``, the last actor in ``policy_last.msgpack``). None: no average, the final
+    policy is the last actor (the paper); a variant against a final policy that its last updates
+    broke: 0.1 averages about the last 10 episodes. Acting and learning never use it."""
     positive_capacity: int = 100_000
     """Positive buffer size in stored frames (Table 3)."""
     positive_ratio: float = 0.75
@@ -413,8 +414,8 @@ class TrainConfig:
     """Override: Polyak factor (SAC)."""
     actor_average: float | None = None
     """Override: keep an exponential average of the actor over episodes, this the weight of the
-    newest, saved as policy_average.msgpack for ``sesac evaluate --actor average`` (a variant,
-    not the paper; SAC family)."""
+    newest, as the final policy (policy.msgpack; the last actor in policy_last.msgpack, for
+    ``sesac evaluate --actor last``; a variant, not the paper; SAC family)."""
     success_score: float | None = None
     """Override: R_s."""
     reward_scale: float | None = None

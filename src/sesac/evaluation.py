@@ -20,7 +20,7 @@ import tyro
 
 from sesac.checks import check_out_dir, require
 from sesac.rollout import episode_seed, make_env, rollout
-from sesac.run_folder import CONFIG_FILE, EVAL_DIR, POLICY_FILE, POLICY_FILES, load_train_config, read_policy
+from sesac.run_folder import CONFIG_FILE, EVAL_DIR, POLICY_FILE, load_train_config, read_policy
 
 # ---- sesac evaluate -------------------------------------------------------------------------------
 @dataclass(frozen=True)
@@ -42,9 +42,10 @@ class EvaluateArgs:
     1: as in training; 0.1: is the flight robust to small perturbations?)."""
     suite: Literal["nominal", "randomized", "wind"] | None = None
     """Fly a held-out suite of starts (sesac.suites; --seed plays no part) instead of the nominal start; the files go to RUN/eval/suite-<name> unless --out."""
-    actor: Literal["last", "average"] = "last"
-    """Which actor flies: the last one (policy.msgpack), or the average of a run trained with
-    --actor-average (policy_average.msgpack; its files go to RUN/eval/average unless --out)."""
+    actor: Literal["final", "last"] = "final"
+    """Which actor flies: the final policy (policy.msgpack: with --actor-average the averaged
+    actor), or the last actor (policy_last.msgpack of an averaging run, else the same
+    policy.msgpack; its files go to RUN/eval/last unless --out)."""
 
     def __post_init__(self) -> None:
         """Range checks, each a one-line ValueError naming the option (sesac.checks)."""
@@ -62,9 +63,6 @@ class EvaluateArgs:
             if not (run / name).is_file():
                 why = " (is the run finished?)" if name == POLICY_FILE else ""
                 raise ValueError(f"RUN must be a run folder of `sesac train`, got {str(run)!r}: it has no {name}{why}")
-        if not (run / POLICY_FILES[self.actor]).is_file():
-            raise ValueError(f"--actor must name an actor the run saved, got {self.actor!r}: {str(run)!r} has no "
-                             f"{POLICY_FILES[self.actor]} (train with --actor-average W to keep one)")
         out = eval_dir(run, self.out, self.suite, self.actor)
         option = "--out" if self.out is not None else f"--out (default {eval_dir(Path('RUN'), None, self.suite, self.actor)})"
         check_out_dir(out, option)
@@ -80,12 +78,12 @@ class EvaluationExistsError(ValueError):
     """The output folder already holds an evaluation (nothing is overwritten without ``force``)."""
 
 
-def eval_dir(run_dir: Path, out: str | Path | None, suite: str | None = None, actor: str = "last") -> Path:
+def eval_dir(run_dir: Path, out: str | Path | None, suite: str | None = None, actor: str = "final") -> Path:
     """The folder an evaluation of ``run_dir`` writes to: ``out``, or ``run_dir/eval`` (a suite's:
-    ``run_dir/eval/suite-<name>``; the averaged actor's: under ``run_dir/eval/average``)."""
+    ``run_dir/eval/suite-<name>``; the last actor's: under ``run_dir/eval/last``)."""
     if out is not None:
         return Path(out)
-    base = Path(run_dir) / EVAL_DIR if actor == "last" else Path(run_dir) / EVAL_DIR / actor
+    base = Path(run_dir) / EVAL_DIR if actor == "final" else Path(run_dir) / EVAL_DIR / actor
     return base if suite is None else base / f"suite-{suite}"
 
 
@@ -99,9 +97,9 @@ def check_no_evaluation(out_dir: Path, option: str = "--out") -> None:
         )
 
 
-def load_policy(run_dir: Path, obs_shape: tuple[int, ...], action_dim: int, actor_file: str = "last"):
-    """(actor network, parameters) of ``run_dir/policy.msgpack`` (``actor_file="average"``: of
-    ``policy_average.msgpack``)."""
+def load_policy(run_dir: Path, obs_shape: tuple[int, ...], action_dim: int, actor_file: str = "final"):
+    """(actor network, parameters) of the run's final policy, ``run_dir/policy.msgpack``
+    (``actor_file="last"``: of its last actor, :func:`sesac.run_folder.policy_file`)."""
     import jax
 
     from sesac.agents.networks import make_actor
@@ -112,11 +110,11 @@ def load_policy(run_dir: Path, obs_shape: tuple[int, ...], action_dim: int, acto
     return actor, read_policy(run_dir, template, actor_file)
 
 
-def policy_pilot(run_dir: Path, env, action_noise: float = 0.0, seed: int = 0, actor_file: str = "last"):
+def policy_pilot(run_dir: Path, env, action_noise: float = 0.0, seed: int = 0, actor_file: str = "final"):
     """``(act, to_env)`` of a run's final policy for :func:`sesac.rollout.rollout`: the action is
     ``tanh`` of the actor's mean (deterministic), mapped onto the env's action box. With
     ``action_noise`` > 0 it is ``tanh(mean + action_noise * std * N(0, 1))``, the draws seeded by
-    ``seed``. ``actor_file``: the last actor or the average (:func:`load_policy`)."""
+    ``seed``. ``actor_file``: the final policy or the last actor (:func:`load_policy`)."""
     import jax
     import jax.numpy as jnp
 
@@ -141,12 +139,12 @@ def policy_pilot(run_dir: Path, env, action_noise: float = 0.0, seed: int = 0, a
 
 def evaluate(
     run_dir: str | Path, episodes: int = 10, seed: int = 0, *, env=None, out: str | Path | None = None, force: bool = False,
-    action_noise: float = 0.0, actor: str = "last",
+    action_noise: float = 0.0, actor: str = "final",
 ) -> dict[str, Any]:
     """Fly ``episodes`` episodes under the final goal; results dict (also results.json).
 
     The policy is deterministic, or with ``action_noise`` sampled (:func:`policy_pilot`);
-    ``actor``: the last actor or the average (``"average"``, files under ``run_dir/eval/average``).
+    ``actor``: the final policy or (``"last"``, files under ``run_dir/eval/last``) the last actor.
 
     The files go to ``out`` (default ``run_dir/eval``); one that already holds an evaluation is
     an :class:`EvaluationExistsError` unless ``force``, so an earlier result is never lost.
@@ -208,7 +206,7 @@ def evaluate(
 
 
 def evaluate_suite(run_dir: str | Path, suite: str, episodes: int, out: str | Path | None = None,
-                   actor: str = "last") -> dict[str, Any]:
+                   actor: str = "final") -> dict[str, Any]:
     """Fly a run's final policy through a held-out suite (:mod:`sesac.suites`) under the final
     goal; write ``results.json``, ``suite.csv`` and ``suite_map.png`` to ``out`` (default
     ``run_dir/eval/suite-<name>``) and return the results."""
@@ -241,7 +239,7 @@ def evaluate_cli(args: EvaluateArgs) -> int:
     r = evaluate(args.run_dir, args.episodes, args.seed, out=args.out, force=args.force, action_noise=args.action_noise,
                  actor=args.actor)
     noise = "deterministic" if r["action_noise"] == 0.0 else f"actions sampled with {r['action_noise']:g} x the policy's std"
-    if r["actor"] != "last":
+    if r["actor"] != "final":
         noise += f", the {r['actor']} actor"
     print(
         f"{r['episodes']} episodes ({noise}): success rate {r['success_rate']:.0%}, score mean {r['mean_score']:.2f} "

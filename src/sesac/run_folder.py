@@ -7,8 +7,9 @@ RUN/
   tb/                  TensorBoard event files
   checkpoints/latest.npz   the latest checkpoint, written atomically
   trajectories/epNNNNN.npz the trajectories of some episodes
-  policy.msgpack       the final actor parameters (flax's msgpack format)
-  policy_average.msgpack  with --actor-average: the exponential average of the actor
+  policy.msgpack       the final policy's actor parameters (flax's msgpack format): the last
+                       actor, or with --actor-average the exponential average of the actor
+  policy_last.msgpack  with --actor-average: the last actor
   summary.json         written last, only when every episode has run: marks the run finished
   eval/                what ``sesac evaluate RUN`` writes
 ```
@@ -45,9 +46,8 @@ CONFIG_FILE = "config.yaml"
 EPISODES_FILE = "episodes.csv"
 SUMMARY_FILE = "summary.json"
 POLICY_FILE = "policy.msgpack"
-AVERAGE_POLICY_FILE = "policy_average.msgpack"
-POLICY_FILES = {"last": POLICY_FILE, "average": AVERAGE_POLICY_FILE}
-"""The actor files of a finished run, by the name ``sesac evaluate --actor`` gives them."""
+LAST_POLICY_FILE = "policy_last.msgpack"
+"""The last actor of a run whose final policy is an average (``--actor-average``)."""
 CHECKPOINT_FILE = Path("checkpoints") / "latest.npz"
 TRAJECTORIES_DIR = "trajectories"
 TB_DIR = "tb"
@@ -287,7 +287,7 @@ def extend(run_dir: Path, saved: dict[str, Any], episodes: int) -> None:
         # would make the next call return that summary as if the run were done.
         (run_dir / SUMMARY_FILE).unlink()
         (run_dir / POLICY_FILE).unlink(missing_ok=True)
-        (run_dir / AVERAGE_POLICY_FILE).unlink(missing_ok=True)
+        (run_dir / LAST_POLICY_FILE).unlink(missing_ok=True)
     _write_yaml(run_dir / CONFIG_FILE, dict(saved, episodes=episodes))
 
 
@@ -393,19 +393,31 @@ def trajectory_files(run_dir: str | Path) -> list[Path]:
     return sorted((Path(run_dir) / TRAJECTORIES_DIR).glob("ep*.npz"))
 
 
-def write_policy(run_dir: Path, actor_params, actor: str = "last") -> None:
-    """Write the final actor parameters to ``policy.msgpack`` (``actor="average"``: the averaged
-    actor's to ``policy_average.msgpack``)."""
+def write_policy(run_dir: Path, actor_params, last_actor_params=None) -> None:
+    """Write the final policy's actor parameters to ``policy.msgpack``; ``last_actor_params``,
+    where the final policy is an average, to ``policy_last.msgpack``."""
     from sesac.agents import serialization
 
-    (Path(run_dir) / POLICY_FILES[actor]).write_bytes(serialization.to_bytes(actor_params))
+    (Path(run_dir) / POLICY_FILE).write_bytes(serialization.to_bytes(actor_params))
+    if last_actor_params is not None:
+        (Path(run_dir) / LAST_POLICY_FILE).write_bytes(serialization.to_bytes(last_actor_params))
 
 
-def read_policy(run_dir: str | Path, template, actor: str = "last"):
-    """The actor parameters of ``policy.msgpack`` (or of ``actor``'s file), in the structure of ``template``."""
+def policy_file(run_dir: str | Path, actor: str = "final") -> Path:
+    """The file of a run's ``"final"`` policy (``policy.msgpack``) or of its ``"last"`` actor
+    (``policy_last.msgpack`` where the final policy is an average, else the same ``policy.msgpack``)."""
+    if actor not in ("final", "last"):
+        raise ValueError(f"actor must be 'final' or 'last', got {actor!r}")
+    last = Path(run_dir) / LAST_POLICY_FILE
+    return last if actor == "last" and last.is_file() else Path(run_dir) / POLICY_FILE
+
+
+def read_policy(run_dir: str | Path, template, actor: str = "final"):
+    """The actor parameters of the final policy (or of the ``"last"`` actor, :func:`policy_file`),
+    in the structure of ``template``."""
     from sesac.agents import serialization
 
-    return serialization.from_bytes(template, (Path(run_dir) / POLICY_FILES[actor]).read_bytes())
+    return serialization.from_bytes(template, policy_file(run_dir, actor).read_bytes())
 
 
 def write_summary(run_dir: Path, summary: dict[str, Any]) -> None:

@@ -263,9 +263,11 @@ def train(
 
     if stopped:
         return {"finished": False, "episodes_done": start + n_this_call, "run_dir": str(run_dir)}
-    run_folder.write_policy(run_dir, learner.actor_params)
-    if getattr(learner, "average_actor_params", None) is not None:
-        run_folder.write_policy(run_dir, learner.average_actor_params, "average")
+    average = getattr(learner, "average_actor_params", None)
+    if average is None:
+        run_folder.write_policy(run_dir, learner.actor_params)
+    else:  # the final policy is the average; the last actor is kept beside it
+        run_folder.write_policy(run_dir, average, last_actor_params=learner.actor_params)
     summary = summarize(run_folder.read_episodes(run_dir), agent_cfg.success_score)
     summary.update(
         {
