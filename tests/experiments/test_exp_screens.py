@@ -49,3 +49,19 @@ def test_an_unfinished_run_and_the_groups_median(tmp_path, capsys):
         main([f"x={tmp_path}/nothing*"])
     assert main([f"plus={tmp_path}/g/*", "--fig", str(tmp_path / "f.png")]) == 0
     assert (tmp_path / "f.png").stat().st_size > 0 and "wrote" in capsys.readouterr().out
+
+
+def test_the_first_n_episodes_of_a_longer_run(tmp_path):
+    run = _run(tmp_path / "a")  # converged at 321, an evaluation of its final policy
+    (run / "eval").mkdir()
+    (run / "eval" / "results.json").write_text(json.dumps({"success_rate": 1.0, "episodes": 20}))
+    assert run_row(run).final_policy == "20 of 20"
+    r = run_row(run, episodes=300)
+    # 0-299: the final goal from 100, successes on the even episodes: 100 of them; no 500 yet.
+    assert (r.episodes, r.finished, r.final_goal_first, r.final_goal_successes) == (300, True, 100, 100)
+    assert r.last500 is None and r.last200 == pytest.approx(50.0)
+    assert r.converged is None and r.final_policy == "–" and r.wall_min is None  # all from after 300
+    assert run_row(run, episodes=400).converged == 321
+    assert run_row(run, episodes=10_000) == run_row(run)
+    with pytest.raises(SystemExit):
+        main([f"x={run}", "--episodes", "0"])

@@ -8,6 +8,8 @@ the one they share::
         "+ LayerNorm=results/screen-ln/pam-*" --fig results/screen-ln/fig_ln_pam.png
 
 Episode numbers are 0-based indexes, as in episodes.csv (the report's tables are 1-based).
+``--episodes N`` reads only each run's first N episodes: a screen of N episodes against runs
+that went on (their final policy and wall time are then not the screen's, so not shown).
 """
 
 from __future__ import annotations
@@ -64,11 +66,20 @@ def _seed(run: Path) -> int | None:
     return config_value(read_config(run), "seed") if (run / CONFIG_FILE).exists() else None
 
 
-def run_row(run: str | Path) -> RunRow:
-    """The screen's row of the run folder ``run`` (its episodes.csv, summary.json and eval/)."""
-    run = Path(run)
+def _episode_rows(run: Path, episodes: int | None) -> tuple[list[dict], bool]:
+    """The rows of episodes.csv (only the first ``episodes``), and whether rows were cut off."""
     with open(run / "episodes.csv", newline="") as f:
         rows = list(csv.DictReader(f))
+    if episodes is not None and len(rows) > episodes:
+        return rows[:episodes], True
+    return rows, False
+
+
+def run_row(run: str | Path, episodes: int | None = None) -> RunRow:
+    """The screen's row of the run folder ``run`` (its episodes.csv, summary.json and eval/),
+    or of its first ``episodes`` episodes."""
+    run = Path(run)
+    rows, cut = _episode_rows(run, episodes)
     final_success = [r["is_success"] == "1" and r["final_goal"] == "1" for r in rows]
     first = next((i for i, r in enumerate(rows) if r["final_goal"] == "1"), None)
     losses = [x for x in (_float(r.get("loss_critic", "")) for r in rows) if x is not None]
@@ -77,9 +88,12 @@ def run_row(run: str | Path) -> RunRow:
         median = float(np.median(losses))
         spikes = sum(x > SPIKE_FACTOR * median for x in losses) if median > 0 else 0
     summary = read_summary(run) if (run / SUMMARY_FILE).exists() else None
+    converged = summary.get("first_convergent_episode") if summary else None
+    if cut:  # the first N of a longer run: its convergence only if it came within them
+        converged = converged if converged is not None and converged < len(rows) else None
     policy = "–"
     ev = run / "eval" / "results.json"
-    if ev.exists():
+    if ev.exists() and not cut:
         e = json.loads(ev.read_text())
         policy = f"{round(e['success_rate'] * e['episodes'])} of {e['episodes']}"
     n = len(rows)
@@ -87,15 +101,15 @@ def run_row(run: str | Path) -> RunRow:
         run=str(run),
         seed=_seed(run),
         episodes=n,
-        finished=summary is not None and summary.get("episodes") == n,
+        finished=cut or (summary is not None and summary.get("episodes") == n),
         final_goal_first=first,
-        converged=summary.get("first_convergent_episode") if summary else None,
+        converged=converged,
         final_goal_successes=sum(final_success),
         last500=100.0 * sum(final_success[-500:]) / 500 if n >= 500 else None,
         last200=100.0 * sum(final_success[-200:]) / 200 if n >= 200 else None,
         critic_spikes=spikes,
         final_policy=policy,
-        wall_min=summary["wall_time_s"] / 60 if summary else None,
+        wall_min=summary["wall_time_s"] / 60 if summary and not cut else None,
     )
 
 
@@ -103,15 +117,16 @@ def _cell(v, fmt: str = "{}") -> str:
     return "–" if v is None else fmt.format(v)
 
 
-def markdown_table(groups: Sequence[tuple[str, Sequence[Path]]]) -> str:
-    """One row per run, grouped by variant, with each group's median first final-goal episode."""
+def markdown_table(groups: Sequence[tuple[str, Sequence[Path]]], episodes: int | None = None) -> str:
+    """One row per run, grouped by variant, with each group's median first final-goal episode
+    (of each run's first ``episodes`` episodes, if given)."""
     lines = [
         "| variant | seed | episodes | final goal first in force | converged (Eq. 7) | final-goal successes "
         "| final-goal success, last 500 | last 200 | critic-loss spikes | final policy | wall time |",
         "|---|---|---|---|---|---|---|---|---|---|---|",
     ]
     for label, runs in groups:
-        rows = [run_row(r) for r in runs]
+        rows = [run_row(r, episodes) for r in runs]
         for r in rows:
             episodes = f"{r.episodes}" + ("" if r.finished else " (running)")
             lines.append(
@@ -125,8 +140,10 @@ def markdown_table(groups: Sequence[tuple[str, Sequence[Path]]]) -> str:
     return "\n".join(lines)
 
 
-def plot_groups(groups: Sequence[tuple[str, Sequence[Path]]], path: str | Path, title: str = "") -> None:
-    """Final-goal success (rolling mean of ROLLING episodes) and the critic loss, per run."""
+def plot_groups(groups: Sequence[tuple[str, Sequence[Path]]], path: str | Path, title: str = "",
+                episodes: int | None = None) -> None:
+    """Final-goal success (rolling mean of ROLLING episodes) and the critic loss, per run (of
+    each run's first ``episodes`` episodes, if given)."""
     import matplotlib
 
     matplotlib.use("Agg")
@@ -137,8 +154,7 @@ def plot_groups(groups: Sequence[tuple[str, Sequence[Path]]], path: str | Path, 
     colors = plt.rcParams["axes.prop_cycle"].by_key()["color"]
     for g, (label, runs) in enumerate(groups):
         for k, run in enumerate(runs):
-            with open(Path(run) / "episodes.csv", newline="") as f:
-                rows = list(csv.DictReader(f))
+            rows, _ = _episode_rows(Path(run), episodes)
             success = np.array([r["is_success"] == "1" and r["final_goal"] == "1" for r in rows], float)
             if len(success) >= ROLLING:
                 rate = np.convolve(success, np.ones(ROLLING) / ROLLING, mode="valid")
@@ -171,14 +187,17 @@ def main(argv: Sequence[str] | None = None) -> int:
     parser.add_argument("groups", nargs="+", help="LABEL=GLOB of run folders, one per variant")
     parser.add_argument("--fig", type=Path, help="also write the figure here (PNG)")
     parser.add_argument("--title", default="")
+    parser.add_argument("--episodes", type=int, help="read only each run's first N episodes")
     a = parser.parse_args(argv)
     try:
         groups = [parse_group(g) for g in a.groups]
     except ValueError as e:
         parser.error(str(e))
-    print(markdown_table(groups))
+    if a.episodes is not None and a.episodes < 1:
+        parser.error(f"--episodes must be at least 1, got {a.episodes}")
+    print(markdown_table(groups, a.episodes))
     if a.fig is not None:
-        plot_groups(groups, a.fig, a.title)
+        plot_groups(groups, a.fig, a.title, a.episodes)
         print(f"wrote {a.fig}")
     return 0
 
