@@ -36,6 +36,7 @@ def test_presets_are_one_config_with_parts_switched_on():
         "sesac-plus": ("sac", True, True, True),
         "sesac-plus2": ("sac", True, True, True),
         "sesac-plus3": ("sac", True, True, True),
+        "sesac-plus4": ("sac", True, True, True),
     }
     assert all(isinstance(preset(m), AgentConfig) for m in METHODS)
     # Ours differs from SeSAC in exactly the two settings DESIGN.md justifies.
@@ -49,10 +50,11 @@ def test_presets_are_one_config_with_parts_switched_on():
     cur = plus.curriculum
     assert dataclasses.replace(plus2, sac=dataclasses.replace(plus2.sac, critic_lr=1e-3), curriculum=cur) == plus
     # ... and, on MTCM only, the streak cone reward, where the command leaves it unset.
-    assert preset_mdp("sesac-plus2", "mtcm") == preset_mdp("sesac-plus3", "mtcm") == {"mtcm_cone_reward": "streak"}
+    streak = ("sesac-plus2", "sesac-plus3", "sesac-plus4")
+    assert all(preset_mdp(m, "mtcm") == {"mtcm_cone_reward": "streak"} for m in streak)
     assert all(preset_mdp(m, mission) == {"mtcm_cone_reward": "every"}
                for m in METHODS for mission in ("pam", "mtcm")
-               if (m, mission) not in (("sesac-plus2", "mtcm"), ("sesac-plus3", "mtcm")))
+               if not (m in streak and mission == "mtcm"))
     # sesac-plus3 is sesac-plus2 with the whole-run replay and two gradient steps per step: the
     # settings of the results/screen-utd runs, made with flags.
     plus3 = preset("sesac-plus3")
@@ -61,6 +63,15 @@ def test_presets_are_one_config_with_parts_switched_on():
     for mission in ("pam", "mtcm"):
         flags = TrainConfig(mission=mission, method="sesac-plus2", replay_capacity=600_000, updates_per_step=2)
         ours = TrainConfig(mission=mission, method="sesac-plus3")
+        assert flags.agent == ours.agent and flags.env_settings == ours.env_settings
+    # sesac-plus4 is sesac-plus3 with the averaged actor (W = 0.1) as the final policy: the
+    # settings of the results/screen-average runs, made with a flag.
+    plus4 = preset("sesac-plus4")
+    assert (plus4.sac.actor_average, plus3.sac.actor_average) == (0.1, None)
+    assert dataclasses.replace(plus4, sac=dataclasses.replace(plus4.sac, actor_average=None)) == plus3
+    for mission in ("pam", "mtcm"):
+        flags = TrainConfig(mission=mission, method="sesac-plus3", actor_average=0.1)
+        ours = TrainConfig(mission=mission, method="sesac-plus4")
         assert flags.agent == ours.agent and flags.env_settings == ours.env_settings
 
 

@@ -107,6 +107,19 @@ def test_sesac_plus2_round_trips_through_config_yaml_with_the_cone_reward_it_fle
                                           mtcm_cone_reward="every"))
 
 
+def test_sesac_plus4_round_trips_through_config_yaml_with_its_averaged_actor(tmp_path):
+    cfg = TrainConfig(mission="pam", method="sesac-plus4", episodes=3, out=tmp_path / "run")
+    cfg.out.mkdir()
+    write_config(cfg.out, cfg)
+    saved = yaml.safe_load((cfg.out / "config.yaml").read_text())
+    assert saved["method"] == "sesac-plus4" and saved["actor_average"] is None
+    assert (saved["agent"]["sac"]["actor_average"], saved["agent"]["sac"]["updates_per_step"]) == (0.1, 2)
+    assert load_train_config(cfg.out) == cfg and check_config(cfg.out, cfg) == saved
+    # sesac-plus3 with the same average set by flag learns the same, but is another command.
+    with pytest.raises(ConfigMismatchError, match="method"):
+        check_config(cfg.out, TrainConfig(mission="pam", method="sesac-plus3", actor_average=0.1, episodes=3, out=cfg.out))
+
+
 def test_the_mdp_options_are_recorded_and_the_run_resumes_with_them(tmp_path):
     from sesac.rollout import make_env
 

@@ -67,7 +67,7 @@ class _CrashAt(ToyReachEnv):
     ("method", "update_schedule", "extra"),
     [("sesac", "episode", {}), ("sac", "step", {}), ("ppo", "episode", {}), ("sesac", "episode", {"relabel": True}),
      ("sesac-plus", "episode", {}), ("sesac-plus", "episode", {"reward_scale": 0.1, "shaping_scale": 5.0}),
-     ("sesac-plus2", "episode", {}), ("sesac-plus3", "episode", {}), ("sesac-plus3", "episode", {"actor_average": 0.3}),
+     ("sesac-plus2", "episode", {}), ("sesac-plus3", "episode", {}), ("sesac-plus4", "episode", {}),
      ("ppo", "episode", {"ppo_normalize_reward": True})],
 )
 def test_resume_equals_uninterrupted(tmp_path, method, update_schedule, extra):
@@ -82,7 +82,8 @@ def test_resume_equals_uninterrupted(tmp_path, method, update_schedule, extra):
     summary = train(part, env=toy())
     assert summary["finished"] is True
     assert rows(tmp_path / "part") == rows(tmp_path / "full")
-    assert (tmp_path / "full" / "policy_last.msgpack").exists() == ("actor_average" in extra)
+    averaged = full.agent.algorithm == "sac" and full.agent.sac.actor_average is not None
+    assert (tmp_path / "full" / "policy_last.msgpack").exists() == averaged
     for name in ("policy.msgpack", "policy_last.msgpack"):
         if (tmp_path / "full" / name).exists() or (tmp_path / "part" / name).exists():
             assert (tmp_path / "part" / name).read_bytes() == (tmp_path / "full" / name).read_bytes()

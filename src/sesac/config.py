@@ -24,13 +24,13 @@ CoolDownCounts = Literal["every-level", "final-goal"]
 Mission = Literal["pam", "mtcm"]
 MISSIONS: tuple[str, ...] = get_args(Mission)
 """The missions: precision approach (Table 5) and moving-target chase (Table 6)."""
-Method = Literal["ppo", "sac", "sac-p", "sac-pc", "sesac", "sesac-plus", "sesac-plus2", "sesac-plus3"]
+Method = Literal["ppo", "sac", "sac-p", "sac-pc", "sesac", "sesac-plus", "sesac-plus2", "sesac-plus3", "sesac-plus4"]
 METHODS: tuple[str, ...] = get_args(Method)
 """Every preset (the rows of Tables 5 and 6): the paper's five in its order, then ours
 (``sesac-plus``: SeSAC with a working τ and criterion relabeling; ``sesac-plus2``: sesac-plus
 with a slower critic, a windowed level-up and MTCM's streak cone reward; ``sesac-plus3``:
 sesac-plus2 with a replay buffer that keeps the whole run and two gradient steps per environment
-step; docs/DESIGN.md lists each deviation with the ablation behind it)."""
+step; ``sesac-plus4``: sesac-plus3 with an averaged actor as the final policy; docs/DESIGN.md lists each deviation with the ablation behind it)."""
 PAPER_METHODS: tuple[str, ...] = METHODS[:5]
 """The paper's five methods, with the paper's settings (Tables 3 and 4)."""
 SUCCESS_SCORE = 490.0
@@ -263,6 +263,13 @@ _PRESET_FLAGS: dict[str, dict[str, object]] = {
     "sesac-plus3": dict(algorithm="sac", positive_buffer=True, cool_down_alpha=True, stepwise_curriculum=True,
                         sac=dict(tau=5e-3, relabel=True, critic_lr=3e-4, replay_capacity=600_000, updates_per_step=2),
                         windows=dict(pam=10, mtcm=20)),
+    # sesac-plus3 and an exponential average of the actor over episodes (W = 0.1) as the final
+    # policy (docs/DESIGN.md, "sesac-plus4"; results/screen-average). It learns bit for bit what
+    # sesac-plus3 learns: only the policy a run keeps differs.
+    "sesac-plus4": dict(algorithm="sac", positive_buffer=True, cool_down_alpha=True, stepwise_curriculum=True,
+                        sac=dict(tau=5e-3, relabel=True, critic_lr=3e-4, replay_capacity=600_000, updates_per_step=2,
+                                 actor_average=0.1),
+                        windows=dict(pam=10, mtcm=20)),
 }
 
 CURRICULUM_METHODS: tuple[str, ...] = tuple(m for m in METHODS if _PRESET_FLAGS[m].get("stepwise_curriculum"))
@@ -271,6 +278,7 @@ CURRICULUM_METHODS: tuple[str, ...] = tuple(m for m in METHODS if _PRESET_FLAGS[
 _PRESET_MDP: dict[str, dict[str, object]] = {
     "sesac-plus2": dict(mtcm_cone_reward="streak"),
     "sesac-plus3": dict(mtcm_cone_reward="streak"),
+    "sesac-plus4": dict(mtcm_cone_reward="streak"),
 }
 """MDP readings a method chooses where the command leaves them unset (``None``); every other
 method flies the defaults of :data:`MDP_DEFAULTS`."""
@@ -293,7 +301,7 @@ def preset_mdp(name: str, mission: str) -> dict[str, object]:
 
 def preset(name: str) -> AgentConfig:
     """The configuration of a method: the paper's ppo, sac, sac-p, sac-pc, sesac, or our sesac-plus,
-    sesac-plus2 and sesac-plus3 (their MDP readings: :func:`preset_mdp`)."""
+    sesac-plus2, sesac-plus3 and sesac-plus4 (their MDP readings: :func:`preset_mdp`)."""
     try:
         flags = dict(_PRESET_FLAGS[name])
     except KeyError:
@@ -343,7 +351,8 @@ class TrainConfig:
     method: Method = "sesac"
     """Method preset: the paper's ppo, sac, sac-p, sac-pc, sesac, or ours: sesac-plus (tau 5e-3,
     relabeling), sesac-plus2 (sesac-plus, critic lr 3e-4, windowed level-up, MTCM streak cone reward)
-    and sesac-plus3 (sesac-plus2, replay 6e5, two gradient steps per environment step)."""
+    sesac-plus3 (sesac-plus2, replay 6e5, two gradient steps per environment step) and sesac-plus4
+    (sesac-plus3, an averaged actor as the final policy)."""
     episodes: int = 3000
     """Episodes to run (the paper: 3000)."""
     seed: int = 0

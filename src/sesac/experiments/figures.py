@@ -34,6 +34,7 @@ METHOD_COLORS = {
     "sesac-plus": "tab:brown",
     "sesac-plus2": "black",
     "sesac-plus3": "tab:cyan",
+    "sesac-plus4": "tab:pink",
 }
 
 
