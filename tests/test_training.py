@@ -91,6 +91,24 @@ def test_resume_equals_uninterrupted(tmp_path, method, update_schedule, extra):
         assert float(rows(tmp_path / "full")[-1]["updates"]) > 0
 
 
+def test_a_run_logged_before_a_column_was_added_resumes_with_it(tmp_path):
+    full = cfg_for(tmp_path, "full", method="sesac", learning_starts=0)
+    train(full, env=toy())
+    part = cfg_for(tmp_path, "part", method="sesac", learning_starts=0)
+    with pytest.raises(RuntimeError, match="simulated crash"):
+        train(part, env=_CrashAt(6))  # checkpoint at 4
+    path = tmp_path / "part" / "episodes.csv"
+    with path.open(newline="") as f:
+        old = [r[:-1] for r in csv.reader(f)]  # as a run logged before the last column
+    with path.open("w", newline="") as f:
+        csv.writer(f).writerows(old)
+    train(part, env=toy())
+    got, want = rows(tmp_path / "part"), rows(tmp_path / "full")
+    assert [r["positive_success_share"] for r in got[:4]] == [""] * 4  # unknown in the old rows
+    assert got[4:] == want[4:] and got[:4] == [dict(r, positive_success_share="") for r in want[:4]]
+    assert any(r["positive_success_share"] not in ("", "nan") for r in want)
+
+
 class _InterruptAt(ToyReachEnv):
     """Sends itself SIGINT at the first step of episode ``n``, as Ctrl-C would."""
 

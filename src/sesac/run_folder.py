@@ -79,6 +79,7 @@ CSV_COLUMNS = (
     "q_mean",
     "policy_entropy",
     "positive_share",
+    "positive_success_share",
 )
 """Columns of ``episodes.csv``, in order (docs/INTERFACES.md)."""
 
@@ -355,12 +356,17 @@ class EpisodeLog:
 
 
 def truncate_episodes(run_dir: Path, n_rows: int) -> None:
-    """Keep the header and the first ``n_rows`` rows of ``episodes.csv`` (those a checkpoint knows)."""
+    """Keep the header and the first ``n_rows`` rows of ``episodes.csv`` (those a checkpoint knows).
+
+    A file written before columns were added at the end of :data:`CSV_COLUMNS` gains them, empty
+    in its old rows, so that an older run resumes."""
     path = run_dir / EPISODES_FILE
     with open(path, newline="") as f:
         rows = list(csv.reader(f))
-    if not rows or tuple(rows[0]) != CSV_COLUMNS:
+    old = len(rows[0]) if rows else 0
+    if not rows or old == 0 or tuple(rows[0]) != CSV_COLUMNS[:old]:
         raise CheckpointError(f"{path} does not have the episodes.csv header; nothing was changed")
+    rows = [list(CSV_COLUMNS)] + [r + [""] * (len(CSV_COLUMNS) - old) for r in rows[1:]]
     if len(rows) - 1 < n_rows:
         raise CheckpointError(f"{path} has {len(rows) - 1} episodes, fewer than the checkpoint's {n_rows}")
     tmp = path.with_name(path.name + ".tmp")

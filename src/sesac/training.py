@@ -336,6 +336,7 @@ def _run_episode(env, learner, curriculum: StepwiseCurriculum, cfg: TrainConfig,
         "q_mean": metrics.get("q/mean"),
         "policy_entropy": metrics.get("policy/entropy"),
         "positive_share": metrics.get("batch/positive_share"),
+        "positive_success_share": metrics.get("positive/success_share"),
         "failure": episode.failure,
     }
 
@@ -356,13 +357,14 @@ def _log_tb(writer, row: dict, ep: int) -> None:
         "q/mean": row["q_mean"],
         "policy/entropy": row["policy_entropy"],
         "batch/positive_share": row["positive_share"],
+        "positive/success_share": row["positive_success_share"],
         "buffer/replay_size": row["replay_size"],
         "buffer/positive_size": row["positive_size"],
         "time/env_steps": row["env_steps"],
         "time/updates": row["updates"],
     }
     for k, v in scalars.items():
-        if v is not None:
+        if v is not None and not (isinstance(v, float) and math.isnan(v)):
             writer.add_scalar(k, float(v), ep)
 
 

@@ -41,7 +41,7 @@ def _learner(**sac) -> SACLearner:
     cfg = preset("sesac")
     import dataclasses
 
-    cfg = dataclasses.replace(cfg, sac=dataclasses.replace(cfg.sac, batch_size=8, relabel=True, **sac),
+    cfg = dataclasses.replace(cfg, sac=dataclasses.replace(cfg.sac, **{"batch_size": 8, "relabel": True, **sac}),
                               network=dataclasses.replace(cfg.network, hidden_sizes=(16, 16)))
     learner = SACLearner(cfg, (15, 18), 4, seed=0, learning_starts=0)
     learner.set_criterion(PamCriterion(radius_km=2.0))
@@ -68,6 +68,34 @@ def test_the_positive_buffer_is_judged_again_at_each_level_up():
     assert learner.criterion.tolist() == [np.float32(0.1)]
     assert len(learner.positive) == 6  # the 2 km success is gone, the 50 m pass stays
     assert learner.rejudge_positive() == 0
+
+
+def test_the_share_of_positive_frames_that_succeed_under_the_criterion_in_force():
+    for relabel in (False, True):
+        learner = _learner(relabel=relabel)
+        _fly(learner, [APPROACH] * 5 + [SUCCESS_AT_2KM])  # 6 transitions, a success at 2.0 km only
+        _fly(learner, [APPROACH] * 5 + [THROUGH_AT_50M])  # 6 transitions, a success at 0.1 km too
+        assert learner.positive_success_share() == 1.0
+        learner.on_level_up(PamCriterion(radius_km=0.1))
+        # Without relabeling the 2 km success stays in the buffer, no longer a success: half the
+        # frames. With it, the level-up drops that episode.
+        assert (len(learner.positive), learner.positive_success_share()) == ((12, 0.5) if not relabel else (6, 1.0))
+
+
+def test_the_share_leaves_out_episodes_stored_without_records():
+    learner = _learner(relabel=False)
+    _fly(learner, [APPROACH] * 5 + [SUCCESS_AT_2KM])
+    learner.begin_episode(np.zeros((15, 18), np.float32))  # a success stored without records
+    for i, reward in enumerate([1.0] * 5 + [500.0]):
+        learner.observe(np.zeros(4, np.float32), reward, i == 5, False, np.full((15, 18), i, np.float32), None)
+    learner.end_episode(505.0, 6)
+    assert learner.positive.n_episodes == 2 and np.isnan(learner.positive.relabel[7:13]).all()
+    learner.set_criterion(PamCriterion(radius_km=0.1))
+    assert learner.positive_success_share() == 0.0  # only the first is judged, and it fails now
+    # A checkpoint from before the records were kept restores with them unknown.
+    state = {k: v for k, v in learner.positive.state_dict().items() if k != "relabel"}
+    learner.positive.load_state_dict(state)
+    assert np.isnan(learner.positive.relabel).all() and np.isnan(learner.positive_success_share())
 
 
 def test_batches_carry_the_rewards_of_the_criterion_in_force():

@@ -76,7 +76,7 @@ class ReplayBuffer:
     """
 
     def __init__(self, capacity: int, *, window: int = 15, frame_dim: int = 18, action_dim: int = 4,
-                 relabel_dim: int = 0) -> None:
+                 relabel_dim: int = 0, records_optional: bool = False) -> None:
         if capacity < 2:
             raise ValueError(f"capacity must be at least 2, got {capacity}")
         self.capacity = int(capacity)
@@ -91,6 +91,9 @@ class ReplayBuffer:
         self.valid = np.zeros(capacity, np.bool_)  # slot starts a stored transition
         # What judging a step again under another criterion needs (rewards.PAM_RELABEL_FIELDS).
         self.relabel = np.zeros((capacity, relabel_dim), np.float32) if relabel_dim else None
+        # Records kept only to look at (not to relabel): a step, or a checkpoint, without them
+        # stores NaN, unknown, instead of failing.
+        self.records_optional = bool(records_optional)
         self._head = 0  # next slot to write
         self._n_slots = 0
         self._n_transitions = 0
@@ -138,9 +141,9 @@ class ReplayBuffer:
             raise RuntimeError("add() before start_episode()")
         slot = (self._head - 1) % self.capacity
         if self.relabel is not None:
-            if relabel is None:
+            if relabel is None and not self.records_optional:
                 raise ValueError("this buffer relabels: add() needs the step's relabel record (info['relabel'])")
-            self.relabel[slot] = relabel
+            self.relabel[slot] = np.nan if relabel is None else relabel
         self.actions[slot] = action
         self.rewards[slot] = reward
         self.terminations[slot] = terminated
@@ -171,6 +174,10 @@ class ReplayBuffer:
         for a, r, d, f, x in zip(actions, rewards, terminations, next_frames, records):
             self.add(a, float(r), bool(d), f, x)
         self.end_episode()
+
+    def episode_spans(self) -> list[tuple[int, int]]:
+        """(first slot, slots used) of each stored episode, oldest first."""
+        return [(int(start), int(n)) for start, n in self._episodes]
 
     def episodes_transition_slots(self) -> list[np.ndarray]:
         """The slots of each stored episode's (still valid) transitions, oldest episode first."""
@@ -253,9 +260,12 @@ class ReplayBuffer:
         for name in ("frames", "actions", "rewards", "terminations", "pos", "valid"):
             getattr(self, name)[...] = state[name]
         if self.relabel is not None:
-            if "relabel" not in state:
+            if "relabel" in state:
+                self.relabel[...] = state["relabel"]
+            elif self.records_optional:
+                self.relabel[...] = np.nan
+            else:
                 raise ValueError("the checkpoint's buffer has no relabel records, and this run relabels")
-            self.relabel[...] = state["relabel"]
         self._head, self._n_slots, self._n_transitions, self._open = head, n_slots, n_transitions, bool(is_open)
         self._episodes = deque([int(s), int(n)] for s, n in np.asarray(state["episodes"]).reshape(-1, 2))
         self._valid_idx = None

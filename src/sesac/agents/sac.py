@@ -225,9 +225,13 @@ def gather_batch(parts, window: int, relabeler: Relabeler | None, criterion, xp=
     return batches[0] if len(batches) == 1 else Transitions(*(xp.concatenate(x) for x in zip(*batches)))
 
 
-def _on_device(buffer: ReplayBuffer) -> BufferArrays:
-    """Device copies of a buffer's arrays, for one call of :func:`_update_loop`."""
-    return BufferArrays(*(None if a is None else jnp.array(a) for a in buffer.arrays()))
+def _on_device(buffer: ReplayBuffer, records: bool = True) -> BufferArrays:
+    """Device copies of a buffer's arrays, for one call of :func:`_update_loop` (without the
+    relabel records where the update does not judge)."""
+    arrays = buffer.arrays()
+    if not records:
+        arrays = arrays._replace(relabel=None)
+    return BufferArrays(*(None if a is None else jnp.array(a) for a in arrays))
 
 
 MAX_STEPS_PER_CALL = 1024
@@ -313,13 +317,20 @@ class SACLearner:
         self.rng = np.random.default_rng(np.random.SeedSequence([seed, 0x5AC]))
         window, frame_dim = obs_shape
         reward = RewardScale(agent_cfg.reward_scale, agent_cfg.shaping_scale)
-        self.relabeler = (for_mission(mission, agent_cfg.curriculum.mtcm.hold_steps, success_ends, reward, cone_reward)
-                          if sac_cfg.relabel else None)
-        shape = dict(window=window, frame_dim=frame_dim, action_dim=action_dim,
-                     relabel_dim=len(self.relabeler.fields) if self.relabeler else 0)
-        self.replay = ReplayBuffer(sac_cfg.replay_capacity, **shape)
-        self.positive = ReplayBuffer(sac_cfg.positive_capacity, **shape) if agent_cfg.positive_buffer else None
-        self.criterion: np.ndarray | None = None  # the criterion in force, as the relabeler reads it
+        # The judge reads the steps' records under the criterion in force: a relabeling learner
+        # trains on its judgement; any learner with a positive buffer keeps the records of its
+        # positive episodes to log how many of them are successes now (positive_success_share).
+        judge = (for_mission(mission, agent_cfg.curriculum.mtcm.hold_steps, success_ends, reward, cone_reward)
+                 if sac_cfg.relabel or agent_cfg.positive_buffer else None)
+        self.judge = judge
+        self.relabeler = judge if sac_cfg.relabel else None
+        shape = dict(window=window, frame_dim=frame_dim, action_dim=action_dim)
+        self.replay = ReplayBuffer(sac_cfg.replay_capacity, **shape, relabel_dim=len(judge.fields) if self.relabeler else 0)
+        self.positive = (ReplayBuffer(sac_cfg.positive_capacity, **shape, relabel_dim=len(judge.fields),
+                                      records_optional=self.relabeler is None)
+                         if agent_cfg.positive_buffer else None)
+        self.criterion: np.ndarray | None = None  # the criterion in force, as the judge reads it
+        self._judged: dict[tuple, bool] = {}  # positive episode -> success under self.criterion
         self.episode = EpisodeBuffer()
         self.sampler = MixedSampler(self.replay, self.positive, sac_cfg.batch_size, sac_cfg.positive_ratio)
         self.cool_down = CoolDownAlpha(
@@ -368,9 +379,7 @@ class SACLearner:
         ``reward``: in the learner's scale (the training loop applies ``AgentConfig.reward_scale``
         and ``shaping_scale``). ``relabel``: the step's ``info["relabel"]`` record, which a
         relabeling learner needs."""
-        if self.relabeler is None:
-            relabel = None
-        self.replay.add(action, reward, terminated, next_obs[-1], relabel)
+        self.replay.add(action, reward, terminated, next_obs[-1], relabel if self.relabeler is not None else None)
         if self.positive is not None:
             self.episode.add(action, reward, terminated, next_obs[-1], relabel)
         self.env_steps += 1
@@ -415,8 +424,11 @@ class SACLearner:
 
     def set_criterion(self, criterion) -> None:
         """The success criterion in force (the training loop calls it before every episode)."""
-        if self.relabeler is not None:
-            self.criterion = self.relabeler.criterion_vector(criterion)
+        if self.judge is not None:
+            vector = self.judge.criterion_vector(criterion)
+            if self.criterion is None or not np.array_equal(vector, self.criterion):
+                self._judged = {}
+            self.criterion = vector
 
     def on_level_up(self, criterion=None) -> None:
         """The curriculum has tightened the criterion: optionally forget the easier successes.
@@ -440,6 +452,27 @@ class SACLearner:
                 self.positive.invalidate(slots)
                 dropped += 1
         return dropped
+
+    def positive_success_share(self) -> float:
+        """The share of the positive buffer's (valid) transitions whose episode scores at least R_s
+        judged under the criterion in force (NaN before any criterion or positive episode).
+
+        Episodes restored from a checkpoint that kept no records (an older run) are left out."""
+        if self.positive is None or self.criterion is None:
+            return float("nan")
+        hits = total = 0
+        for (start, n), slots in zip(self.positive.episode_spans(), self.positive.episodes_transition_slots()):
+            if len(slots) == 0:
+                continue
+            records = self.positive.relabel[slots]
+            key = (start, n, float(records[0].sum()))
+            if key not in self._judged:
+                if np.isnan(records).any():
+                    continue
+                self._judged[key] = self.judge.episode_score(records, self.criterion) >= self.cfg.success_score
+            total += len(slots)
+            hits += len(slots) if self._judged[key] else 0
+        return hits / total if total else float("nan")
 
     # ---- learning ----------------------------------------------------------------------------
     def train(self, n: int) -> None:
@@ -465,8 +498,9 @@ class SACLearner:
         else:
             n_pos = self.sampler.n_positive
             # Device copies once per call: the buffers change only between calls.
-            replay = _on_device(self.replay)
-            positive = _on_device(self.positive) if n_pos else None
+            records = self.relabeler is not None
+            replay = _on_device(self.replay, records)
+            positive = _on_device(self.positive, records) if n_pos else None
             criterion = self.criterion if self.relabeler is not None else np.zeros(1, np.float32)
             for start in range(0, n, MAX_STEPS_PER_CALL):
                 k = min(MAX_STEPS_PER_CALL, n - start)
@@ -488,6 +522,9 @@ class SACLearner:
         means = np.asarray(self._metric_sum, np.float64) / self._n_pending
         out = {k: float(v) for k, v in zip(METRIC_NAMES, means)}
         out["batch/positive_share"] = self._n_positive_drawn / (self._n_pending * self.sampler.batch_size)
+        share = self.positive_success_share()
+        if not math.isnan(share):  # unknown: left out (an empty cell), not a non-finite metric
+            out["positive/success_share"] = share
         self._metric_sum, self._n_pending = jnp.zeros(len(METRIC_NAMES), jnp.float32), 0
         self._n_positive_drawn = 0
         return out
@@ -515,6 +552,8 @@ class SACLearner:
         self._maybe_slow_critic()
         for name, buf in (("replay", self.replay), ("positive", self.positive)):
             if buf is not None:
+                # (A positive buffer that keeps records only to look at restores without them
+                # from a checkpoint made before it kept them.)
                 buf.load_state_dict({k.split("/", 1)[1]: v for k, v in arrays.items() if k.startswith(name + "/")})
 
     def summary(self) -> dict[str, Any]:
