@@ -123,6 +123,15 @@ def test_train_config_validation():
         TrainConfig(episodes=0)
 
 
+def test_mirror_is_a_probability_of_the_sac_family():
+    assert TrainConfig(method="sesac-plus4").agent.sac.mirror == 0.0
+    assert tyro.cli(TrainConfig, args=["--method", "sesac-plus4", "--mirror", "0.5"]).agent.sac.mirror == 0.5
+    with pytest.raises(ValueError, match=r"--mirror must be in \[0, 1\]"):
+        TrainConfig(method="sesac-plus4", mirror=1.5)
+    with pytest.raises(ValueError, match="--mirror.*SAC-family"):
+        TrainConfig(method="ppo", mirror=0.5)
+
+
 def test_curriculum_window_override():
     cfg = tyro.cli(TrainConfig, args=["--method", "sesac", "--curriculum-window", "10"])
     assert (cfg.agent.curriculum.pam.window, cfg.agent.curriculum.mtcm.window) == (10, 10)

@@ -82,6 +82,11 @@ class SACConfig:
     (``policy.msgpack``, the last actor in ``policy_last.msgpack``). None: no average, the final
     policy is the last actor (the paper); a variant against a final policy that its last updates
     broke: 0.1 averages about the last 10 episodes. Acting and learning never use it."""
+    mirror: float = 0.0
+    """Probability that each member of a batch is replaced by its left–right mirror image
+    (sesac.envs.symmetry: roll, heading, azimuth, sideways velocity, roll and yaw rates, the east
+    offset, aileron and rudder change sign). 0: never (the paper); 0.5 trains on a flight and its
+    mirror image alike, as if every chase had been flown turning both ways."""
     positive_capacity: int = 100_000
     """Positive buffer size in stored frames (Table 3)."""
     positive_ratio: float = 0.75
@@ -425,6 +430,9 @@ class TrainConfig:
     """Override: keep an exponential average of the actor over episodes, this the weight of the
     newest, as the final policy (policy.msgpack; the last actor in policy_last.msgpack, for
     ``sesac evaluate --actor last``; a variant, not the paper; SAC family)."""
+    mirror: float | None = None
+    """Override: replace each batch member by its left–right mirror image with this probability
+    (0.5: half of every batch; a variant, not the paper; SAC family)."""
     success_score: float | None = None
     """Override: R_s."""
     reward_scale: float | None = None
@@ -477,6 +485,7 @@ class TrainConfig:
                 "updates_per_step",
                 "tau",
                 "actor_average",
+                "mirror",
                 "cool_down_threshold",
                 "critic_lr_final",
                 "alpha_cool",
@@ -532,6 +541,7 @@ class TrainConfig:
             ("--updates-per-step", self.updates_per_step, lambda x: 1 <= x <= 16, "in [1, 16]"),
             ("--tau", self.tau, lambda x: 0.0 < x <= 1.0, "in (0, 1]"),
             ("--actor-average", self.actor_average, lambda x: 0.0 < x <= 1.0, "in (0, 1] (the newest actor's weight)"),
+            ("--mirror", self.mirror, lambda x: 0.0 <= x <= 1.0, "in [0, 1] (a probability)"),
             ("--success-score", self.success_score, finite, "a finite number"),
             ("--reward-scale", self.reward_scale, lambda x: x > 0.0 and finite(x), "a positive number"),
             ("--shaping-scale", self.shaping_scale, lambda x: x >= 0.0 and finite(x), "a number at least 0"),
@@ -548,6 +558,7 @@ class TrainConfig:
                                    ("--replay-capacity", self.replay_capacity is not None, "PPO keeps no buffer"),
                                    ("--updates-per-step", self.updates_per_step is not None, "PPO's epochs are its own"),
                                    ("--actor-average", self.actor_average is not None, "a SAC-family variant"),
+                                   ("--mirror", self.mirror is not None, "a SAC-family variant"),
                                    ("--cool-down-counts", self.cool_down_counts is not None, "PPO has no temperature"),
                                    ("--critic-lr-final", self.critic_lr_final is not None, "PPO has no Q critic"),
                                    ("--critic-layer-norm", self.critic_layer_norm, "PPO has no Q critic")):

@@ -102,6 +102,50 @@ def test_update_moves_targets_by_tau_and_tunes_alpha_only_when_asked():
     assert float(state.log_alpha) == frozen_alpha
 
 
+def _random_batch(n=16, seed=0):
+    rng = np.random.default_rng(seed)
+    return sac.Transitions(rng.normal(size=(n, *OBS)).astype(np.float32), rng.uniform(-1, 1, (n, 4)).astype(np.float32),
+                           rng.normal(size=n).astype(np.float32), rng.normal(size=(n, *OBS)).astype(np.float32),
+                           (rng.uniform(size=n) < 0.2).astype(np.float32))
+
+
+def test_mirror_batch_flips_the_mirrored_members_signs_only():
+    from sesac.envs.symmetry import mirror_for
+
+    batch = _random_batch()
+    signs, action_signs = np.array(mirror_for(18, 1.0).obs_signs), np.array([-1.0, 1.0, 1.0, -1.0])
+    every = sac.mirror_batch(batch, jax.random.PRNGKey(0), mirror_for(18, 1.0))
+    np.testing.assert_array_equal(every.obs, batch.obs * signs)
+    np.testing.assert_array_equal(every.next_obs, batch.next_obs * signs)
+    np.testing.assert_array_equal(every.actions, batch.actions * action_signs)
+    np.testing.assert_array_equal(every.rewards, batch.rewards)
+    np.testing.assert_array_equal(every.terminations, batch.terminations)
+    none = sac.mirror_batch(batch, jax.random.PRNGKey(0), mirror_for(18, 0.0))
+    np.testing.assert_array_equal(none.obs, batch.obs)
+    half = sac.mirror_batch(_random_batch(n=1000), jax.random.PRNGKey(0), mirror_for(18, 0.5))
+    flipped = np.asarray(half.actions[:, 0]) != _random_batch(n=1000).actions[:, 0]
+    assert 430 < flipped.sum() < 570  # each member on its own, about half
+    kept = ~flipped
+    np.testing.assert_array_equal(np.asarray(half.obs)[kept], _random_batch(n=1000).obs[kept])
+
+
+def test_a_mirroring_update_is_the_plain_update_of_the_mirrored_batch():
+    from sesac.envs.symmetry import mirror_for
+
+    mirror = mirror_for(18, 0.5)
+    plain = sac.make_nets(4, NetworkConfig(hidden_sizes=(16, 16)), SACConfig(tau=0.5))
+    mirroring = sac.make_nets(4, NetworkConfig(hidden_sizes=(16, 16)), SACConfig(tau=0.5), mirror=mirror)
+    state = sac.init_state(plain, jax.random.PRNGKey(0), OBS)
+    batch, key = _random_batch(), jax.random.PRNGKey(3)
+    got, _ = sac._update(state, batch, key, nets=mirroring)
+    key, k_mirror = jax.random.split(key)
+    want, _ = sac._update(state, sac.mirror_batch(batch, k_mirror, mirror), key, nets=plain)
+    for g, w in zip(jax.tree_util.tree_leaves(got), jax.tree_util.tree_leaves(want)):
+        np.testing.assert_allclose(np.asarray(g), np.asarray(w), rtol=1e-6, atol=1e-7)
+    other, _ = sac._update(state, batch, jax.random.PRNGKey(3), nets=plain)
+    assert not np.allclose(np.asarray(jax.tree_util.tree_leaves(other)[0]), np.asarray(jax.tree_util.tree_leaves(got)[0]))
+
+
 def test_sampled_actions_are_in_the_unit_box_and_deterministic_is_tanh_mean():
     learner = _learner()
     obs = np.random.default_rng(0).normal(size=OBS).astype(np.float32)

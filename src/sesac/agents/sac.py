@@ -35,6 +35,7 @@ from sesac.agents.networks import Actor, TwinCritic, make_actor, tanh_gaussian_s
 from sesac.agents.relabel import Relabeler, for_mission
 from sesac.agents.reward_scale import RewardScale
 from sesac.config import AgentConfig, NetworkConfig, SACConfig
+from sesac.envs.symmetry import Mirror, mirror_for
 
 
 class SACNets(NamedTuple):
@@ -48,6 +49,7 @@ class SACNets(NamedTuple):
     gamma: float
     tau: float
     target_entropy: float
+    mirror: Mirror | None = None
 
 
 class SACState(NamedTuple):
@@ -67,7 +69,8 @@ class SACState(NamedTuple):
 
 
 def make_nets(
-    action_dim: int, network: NetworkConfig = NetworkConfig(), sac: SACConfig = SACConfig(), gamma: float = AgentConfig.gamma
+    action_dim: int, network: NetworkConfig = NetworkConfig(), sac: SACConfig = SACConfig(), gamma: float = AgentConfig.gamma,
+    mirror: Mirror | None = None,
 ) -> SACNets:
     """The networks and Adam optimizers of ``network``'s sizes and ``sac``'s learning rates and tau;
     ``sac.target_entropy=None`` means ``-action_dim``.
@@ -76,12 +79,12 @@ def make_nets(
     once per process, not once per learner.
     """
     return _make_nets(action_dim, network, sac.actor_lr, sac.critic_lr, sac.alpha_lr, float(gamma), sac.tau,
-                      sac.target_entropy)
+                      sac.target_entropy, mirror)
 
 
 @lru_cache(maxsize=32)
 def _make_nets(action_dim: int, network: NetworkConfig, actor_lr: float, critic_lr: float, alpha_lr: float,
-               gamma: float, tau: float, target_entropy: float | None) -> SACNets:
+               gamma: float, tau: float, target_entropy: float | None, mirror: Mirror | None = None) -> SACNets:
     # Cached on the settings the networks use only: learners that differ elsewhere (buffers,
     # cool-down) share one compiled update.
     return SACNets(
@@ -95,6 +98,7 @@ def _make_nets(action_dim: int, network: NetworkConfig, actor_lr: float, critic_
         gamma=gamma,
         tau=float(tau),
         target_entropy=float(-action_dim if target_entropy is None else target_entropy),
+        mirror=mirror,
     )
 
 
@@ -141,8 +145,22 @@ def alpha_loss(log_alpha, log_prob: jax.Array, target_entropy: float):
     return -jnp.mean(log_alpha * jax.lax.stop_gradient(log_prob + target_entropy))
 
 
+def mirror_batch(batch: Transitions, key: jax.Array, mirror: Mirror) -> Transitions:
+    """``batch`` with each member, with ``mirror.probability``, replaced by its mirror image
+    (observations and actions times the mirror's signs; rewards and terminations are the same)."""
+    flip = jax.random.bernoulli(key, mirror.probability, batch.actions.shape[:1])
+    obs_signs = jnp.where(flip[:, None, None], jnp.asarray(mirror.obs_signs, jnp.float32), 1.0)
+    action_signs = jnp.where(flip[:, None], jnp.asarray(mirror.action_signs, jnp.float32), 1.0)
+    return batch._replace(obs=batch.obs * obs_signs, next_obs=batch.next_obs * obs_signs,
+                          actions=batch.actions * action_signs)
+
+
 def _update(state: SACState, batch: Transitions, key: jax.Array, *, nets: SACNets, tune_alpha: bool = True):
-    """One gradient step of critics, actor, targets and (if ``tune_alpha``) temperature."""
+    """One gradient step of critics, actor, targets and (if ``tune_alpha``) temperature; with
+    ``nets.mirror``, on the batch with some members mirrored (:func:`mirror_batch`)."""
+    if nets.mirror is not None:  # its own key: without a mirror every number is as before
+        key, k_mirror = jax.random.split(key)
+        batch = mirror_batch(batch, k_mirror, nets.mirror)
     k_critic, k_actor = jax.random.split(key)
 
     (c_loss, q_mean), c_grads = jax.value_and_grad(critic_loss, has_aux=True)(
@@ -302,20 +320,21 @@ class SACLearner:
         self.cfg = agent_cfg
         self.update_schedule = update_schedule
         self.learning_starts = int(learning_starts)
-        self.nets = make_nets(action_dim, agent_cfg.network, sac_cfg, agent_cfg.gamma)
+        window, frame_dim = obs_shape
+        mirror = mirror_for(frame_dim, sac_cfg.mirror) if sac_cfg.mirror > 0.0 else None
+        self.nets = make_nets(action_dim, agent_cfg.network, sac_cfg, agent_cfg.gamma, mirror)
         # critic_lr_final: the same networks with a slower critic Adam (its state carries over:
         # Adam's moments do not depend on the learning rate), swapped in by end_episode.
         self._final_nets = None
         if sac_cfg.critic_lr_final is not None:
             slow = dataclasses.replace(sac_cfg, critic_lr=sac_cfg.critic_lr_final)
-            self._final_nets = make_nets(action_dim, agent_cfg.network, slow, agent_cfg.gamma)
+            self._final_nets = make_nets(action_dim, agent_cfg.network, slow, agent_cfg.gamma, mirror)
         self.final_goal = True  # the training loop says, before each episode (set_final_goal)
         self.final_goal_successes = 0
         key = jax.random.PRNGKey(seed)
         init_key, self.key = jax.random.split(key)
         self.state = init_state(self.nets, init_key, tuple(obs_shape), sac_cfg.init_alpha)
         self.rng = np.random.default_rng(np.random.SeedSequence([seed, 0x5AC]))
-        window, frame_dim = obs_shape
         reward = RewardScale(agent_cfg.reward_scale, agent_cfg.shaping_scale)
         # The judge reads the steps' records under the criterion in force: a relabeling learner
         # trains on its judgement; any learner with a positive buffer keeps the records of its
