@@ -63,5 +63,9 @@ def test_the_first_n_episodes_of_a_longer_run(tmp_path):
     assert r.converged is None and r.final_policy == "–" and r.wall_min is None  # all from after 300
     assert run_row(run, episodes=400).converged == 321
     assert run_row(run, episodes=10_000) == run_row(run)
+    # Two groups cut to the same length: each row counts only the first 300.
+    other = _run(tmp_path / "b", seed=4)
+    table = markdown_table([("a", [run]), ("b", [other])], episodes=300)
+    assert "| a | 3 | 300 | 100 |" in table and "| b | 4 | 300 | 100 |" in table
     with pytest.raises(SystemExit):
         main([f"x={run}", "--episodes", "0"])

@@ -128,9 +128,9 @@ def markdown_table(groups: Sequence[tuple[str, Sequence[Path]]], episodes: int |
     for label, runs in groups:
         rows = [run_row(r, episodes) for r in runs]
         for r in rows:
-            episodes = f"{r.episodes}" + ("" if r.finished else " (running)")
+            shown = f"{r.episodes}" + ("" if r.finished else " (running)")
             lines.append(
-                f"| {label} | {_cell(r.seed)} | {episodes} | {_cell(r.final_goal_first)} | {_cell(r.converged)} "
+                f"| {label} | {_cell(r.seed)} | {shown} | {_cell(r.final_goal_first)} | {_cell(r.converged)} "
                 f"| {r.final_goal_successes} | {_cell(r.last500, '{:.1f} %')} | {_cell(r.last200, '{:.1f} %')} "
                 f"| {r.critic_spikes} | {r.final_policy} | {_cell(r.wall_min, '{:.0f} min')} |"
             )
