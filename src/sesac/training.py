@@ -364,7 +364,7 @@ def _log_tb(writer, row: dict, ep: int) -> None:
         "time/updates": row["updates"],
     }
     for k, v in scalars.items():
-        if v is not None and not (isinstance(v, float) and math.isnan(v)):
+        if v is not None:
             writer.add_scalar(k, float(v), ep)
 
 

@@ -461,25 +461,10 @@ class SACLearner:
         elif self.positive is not None and self.relabeler is not None:
             self.rejudge_positive()
 
-    def rejudge_positive(self) -> int:
-        """Drop the positive episodes that fall below R_s under the criterion in force; how many."""
-        dropped = 0
-        for slots in self.positive.episodes_transition_slots():
-            if len(slots) == 0:
-                continue
-            if self.relabeler.episode_score(self.positive.relabel[slots], self.criterion) < self.cfg.success_score:
-                self.positive.invalidate(slots)
-                dropped += 1
-        return dropped
-
-    def positive_success_share(self) -> float:
-        """The share of the positive buffer's (valid) transitions whose episode scores at least R_s
-        judged under the criterion in force (NaN before any criterion or positive episode).
-
-        Episodes restored from a checkpoint that kept no records (an older run) are left out."""
-        if self.positive is None or self.criterion is None:
-            return float("nan")
-        hits = total = 0
+    def _judged_positive(self):
+        """(slots, success) of each stored positive episode with valid transitions and records,
+        its success judged under the criterion in force (cached until the criterion changes;
+        episodes restored from a checkpoint that kept no records are left out)."""
         for (start, n), slots in zip(self.positive.episode_spans(), self.positive.episodes_transition_slots()):
             if len(slots) == 0:
                 continue
@@ -489,8 +474,24 @@ class SACLearner:
                 if np.isnan(records).any():
                     continue
                 self._judged[key] = self.judge.episode_score(records, self.criterion) >= self.cfg.success_score
+            yield slots, self._judged[key]
+
+    def rejudge_positive(self) -> int:
+        """Drop the positive episodes that fall below R_s under the criterion in force; how many."""
+        failed = [slots for slots, success in self._judged_positive() if not success]
+        for slots in failed:
+            self.positive.invalidate(slots)
+        return len(failed)
+
+    def positive_success_share(self) -> float:
+        """The share of the positive buffer's (valid) transitions whose episode scores at least R_s
+        judged under the criterion in force (NaN before any criterion or positive episode)."""
+        if self.positive is None or self.criterion is None:
+            return float("nan")
+        hits = total = 0
+        for slots, success in self._judged_positive():
             total += len(slots)
-            hits += len(slots) if self._judged[key] else 0
+            hits += len(slots) if success else 0
         return hits / total if total else float("nan")
 
     # ---- learning ----------------------------------------------------------------------------
