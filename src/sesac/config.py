@@ -69,6 +69,10 @@ class SACConfig:
     """Polyak factor of the target critics, applied every gradient step (Table 3)."""
     init_alpha: float = 1.0
     """Initial entropy temperature (not in the paper; SB3's 'auto' starts at 1)."""
+    alpha_max: float | None = None
+    """Ceiling of the tuned temperature: log(alpha) is clipped to log(alpha_max) after each of its
+    Adam steps. None: no ceiling (the paper, SB3); a variant against alpha and Q growing together
+    before the cool-down fixes alpha (docs/DESIGN.md, "A ceiling on the temperature")."""
     target_entropy: float | None = None
     """Target entropy of the temperature tuning; None means -|A| = -4."""
     replay_capacity: int = 100_000
@@ -91,6 +95,10 @@ class SACConfig:
     """Positive buffer size in stored frames (Table 3)."""
     positive_ratio: float = 0.75
     """Share of each batch from the positive buffer once it holds a batch (3:1, Section 3.1)."""
+    positive_min_size: int | None = None
+    """Transitions the positive buffer must hold before it joins the batches. None: one batch
+    (SPEC's reading of Section 3.1); more (a variant, not the paper) keeps the first success, one
+    episode of some 250 steps, from supplying three quarters of every batch at once."""
     cool_down_threshold: int = 50
     """N_s: successful episodes (score >= R_s) after which alpha is fixed (Table 4)."""
     alpha_cool: float = 0.01
@@ -430,6 +438,11 @@ class TrainConfig:
     """Override: keep an exponential average of the actor over episodes, this the weight of the
     newest, as the final policy (policy.msgpack; the last actor in policy_last.msgpack, for
     ``sesac evaluate --actor last``; a variant, not the paper; SAC family)."""
+    positive_min_size: int | None = None
+    """Override: transitions the positive buffer must hold before it joins the batches (None: one
+    batch, SPEC's reading; more is a variant, not the paper; SAC-P and after)."""
+    alpha_max: float | None = None
+    """Override: a ceiling on the tuned temperature alpha (a variant, not the paper; SAC family)."""
     mirror: float | None = None
     """Override: replace each batch member by its left–right mirror image with this probability
     (0.5: half of every batch; a variant, not the paper; SAC family)."""
@@ -486,6 +499,8 @@ class TrainConfig:
                 "tau",
                 "actor_average",
                 "mirror",
+                "positive_min_size",
+                "alpha_max",
                 "cool_down_threshold",
                 "critic_lr_final",
                 "alpha_cool",
@@ -542,6 +557,8 @@ class TrainConfig:
             ("--tau", self.tau, lambda x: 0.0 < x <= 1.0, "in (0, 1]"),
             ("--actor-average", self.actor_average, lambda x: 0.0 < x <= 1.0, "in (0, 1] (the newest actor's weight)"),
             ("--mirror", self.mirror, lambda x: 0.0 <= x <= 1.0, "in [0, 1] (a probability)"),
+            ("--positive-min-size", self.positive_min_size, lambda x: x >= 1, "at least 1 transition"),
+            ("--alpha-max", self.alpha_max, lambda x: x > 0.0 and finite(x), "a positive number"),
             ("--success-score", self.success_score, finite, "a finite number"),
             ("--reward-scale", self.reward_scale, lambda x: x > 0.0 and finite(x), "a positive number"),
             ("--shaping-scale", self.shaping_scale, lambda x: x >= 0.0 and finite(x), "a number at least 0"),
@@ -559,11 +576,18 @@ class TrainConfig:
                                    ("--updates-per-step", self.updates_per_step is not None, "PPO's epochs are its own"),
                                    ("--actor-average", self.actor_average is not None, "a SAC-family variant"),
                                    ("--mirror", self.mirror is not None, "a SAC-family variant"),
+                                   ("--alpha-max", self.alpha_max is not None, "PPO has no temperature"),
                                    ("--cool-down-counts", self.cool_down_counts is not None, "PPO has no temperature"),
                                    ("--critic-lr-final", self.critic_lr_final is not None, "PPO has no Q critic"),
                                    ("--critic-layer-norm", self.critic_layer_norm, "PPO has no Q critic")):
             if given:
                 require(self.method != "ppo", option, self.method, f"used with a SAC-family method ({why})")
+        if self.positive_min_size is not None:
+            agent = self.agent
+            require(agent.positive_buffer, "--positive-min-size", self.method,
+                    "used with a method that keeps a positive buffer (sac-p, sac-pc, sesac and ours)")
+            require(self.positive_min_size <= agent.sac.positive_capacity, "--positive-min-size",
+                    self.positive_min_size, f"at most the positive buffer's {agent.sac.positive_capacity} slots")
         require(self.ppo_normalize_reward is None or self.method == "ppo", "--ppo-normalize-reward", self.method,
                 "used with --method ppo (the SAC family has its own --reward-scale)")
         # A mission's reading given for the other mission would do nothing: say so.

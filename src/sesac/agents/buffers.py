@@ -311,9 +311,10 @@ class EpisodeBuffer:
 class MixedSampler:
     """Batches from the replay buffer, or positive:replay at ``positive_ratio`` (Section 3.1).
 
-    Until the positive buffer holds at least one batch, every sample comes from the replay
-    buffer; after that ``round(batch_size * positive_ratio)`` come from the positive buffer
-    (96 of 128 at the paper's 3:1) and the rest from the replay buffer, positive ones first.
+    Until the positive buffer holds ``min_positive`` transitions (None: one batch), every sample
+    comes from the replay buffer; after that ``round(batch_size * positive_ratio)`` come from the
+    positive buffer (96 of 128 at the paper's 3:1) and the rest from the replay buffer, positive
+    ones first.
     """
 
     def __init__(
@@ -322,18 +323,22 @@ class MixedSampler:
         positive: ReplayBuffer | None,
         batch_size: int,
         positive_ratio: float = 0.75,
+        min_positive: int | None = None,
     ) -> None:
         if not 0.0 <= positive_ratio <= 1.0:
             raise ValueError(f"positive_ratio must be in [0, 1], got {positive_ratio}")
+        if min_positive is not None and min_positive < 1:
+            raise ValueError(f"min_positive must be at least 1, got {min_positive}")
         self.replay = replay
         self.positive = positive
         self.batch_size = int(batch_size)
         self.positive_ratio = float(positive_ratio)
+        self.min_positive = self.batch_size if min_positive is None else int(min_positive)
 
     @property
     def n_positive(self) -> int:
         """How many of the next batch come from the positive buffer."""
-        if self.positive is None or len(self.positive) < self.batch_size:
+        if self.positive is None or len(self.positive) < self.min_positive:
             return 0
         return int(round(self.batch_size * self.positive_ratio))
 

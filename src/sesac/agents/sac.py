@@ -50,6 +50,7 @@ class SACNets(NamedTuple):
     tau: float
     target_entropy: float
     mirror: Mirror | None = None
+    log_alpha_max: float | None = None
 
 
 class SACState(NamedTuple):
@@ -78,13 +79,15 @@ def make_nets(
     Equal settings give the very same object, so the jitted update (static in ``nets``) compiles
     once per process, not once per learner.
     """
+    log_alpha_max = None if sac.alpha_max is None else math.log(sac.alpha_max)
     return _make_nets(action_dim, network, sac.actor_lr, sac.critic_lr, sac.alpha_lr, float(gamma), sac.tau,
-                      sac.target_entropy, mirror)
+                      sac.target_entropy, mirror, log_alpha_max)
 
 
 @lru_cache(maxsize=32)
 def _make_nets(action_dim: int, network: NetworkConfig, actor_lr: float, critic_lr: float, alpha_lr: float,
-               gamma: float, tau: float, target_entropy: float | None, mirror: Mirror | None = None) -> SACNets:
+               gamma: float, tau: float, target_entropy: float | None, mirror: Mirror | None = None,
+               log_alpha_max: float | None = None) -> SACNets:
     # Cached on the settings the networks use only: learners that differ elsewhere (buffers,
     # cool-down) share one compiled update.
     return SACNets(
@@ -99,6 +102,7 @@ def _make_nets(action_dim: int, network: NetworkConfig, actor_lr: float, critic_
         tau=float(tau),
         target_entropy=float(-action_dim if target_entropy is None else target_entropy),
         mirror=mirror,
+        log_alpha_max=log_alpha_max,
     )
 
 
@@ -181,7 +185,10 @@ def _update(state: SACState, batch: Transitions, key: jax.Array, *, nets: SACNet
     # compiled loop serves before and after the cool-down): compute the step, then select.
     al_loss, al_grad = jax.value_and_grad(alpha_loss)(state.log_alpha, log_prob, nets.target_entropy)
     al_update, tuned_opt_state = nets.alpha_opt.update(al_grad, state.alpha_opt_state, state.log_alpha)
-    log_alpha = jnp.where(tune_alpha, optax.apply_updates(state.log_alpha, al_update), state.log_alpha)
+    tuned_log_alpha = optax.apply_updates(state.log_alpha, al_update)
+    if nets.log_alpha_max is not None:  # the ceiling (SACConfig.alpha_max); without it every number is as before
+        tuned_log_alpha = jnp.minimum(tuned_log_alpha, jnp.float32(nets.log_alpha_max))
+    log_alpha = jnp.where(tune_alpha, tuned_log_alpha, state.log_alpha)
     alpha_opt_state = jax.tree_util.tree_map(
         lambda new, old: jnp.where(tune_alpha, new, old), tuned_opt_state, state.alpha_opt_state
     )
@@ -351,7 +358,8 @@ class SACLearner:
         self.criterion: np.ndarray | None = None  # the criterion in force, as the judge reads it
         self._judged: dict[tuple, bool] = {}  # positive episode -> success under self.criterion
         self.episode = EpisodeBuffer()
-        self.sampler = MixedSampler(self.replay, self.positive, sac_cfg.batch_size, sac_cfg.positive_ratio)
+        self.sampler = MixedSampler(self.replay, self.positive, sac_cfg.batch_size, sac_cfg.positive_ratio,
+                                    sac_cfg.positive_min_size)
         self.cool_down = CoolDownAlpha(
             sac_cfg.cool_down_threshold,
             sac_cfg.alpha_cool,
