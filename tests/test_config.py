@@ -123,6 +123,23 @@ def test_train_config_validation():
         TrainConfig(episodes=0)
 
 
+def test_positive_min_size_and_alpha_max_are_checked_options():
+    assert TrainConfig(method="sesac-plus4").agent.sac.positive_min_size is None
+    assert TrainConfig(method="sesac-plus4").agent.sac.alpha_max is None
+    cfg = tyro.cli(TrainConfig, args=["--method", "sesac-plus4", "--positive-min-size", "2000", "--alpha-max", "1"])
+    assert cfg.agent.sac.positive_min_size == 2000 and cfg.agent.sac.alpha_max == 1.0
+    with pytest.raises(ValueError, match="--positive-min-size must be at least 1"):
+        TrainConfig(method="sesac", positive_min_size=0)
+    with pytest.raises(ValueError, match="--positive-min-size.*positive buffer"):
+        TrainConfig(method="sac", positive_min_size=2000)
+    with pytest.raises(ValueError, match="--positive-min-size must be at most the positive buffer's 100000 slots"):
+        TrainConfig(method="sesac", positive_min_size=100_001)
+    with pytest.raises(ValueError, match="--alpha-max must be a positive number"):
+        TrainConfig(method="sesac", alpha_max=0.0)
+    with pytest.raises(ValueError, match="--alpha-max.*SAC-family"):
+        TrainConfig(method="ppo", alpha_max=1.0)
+
+
 def test_mirror_is_a_probability_of_the_sac_family():
     assert TrainConfig(method="sesac-plus4").agent.sac.mirror == 0.0
     assert tyro.cli(TrainConfig, args=["--method", "sesac-plus4", "--mirror", "0.5"]).agent.sac.mirror == 0.5

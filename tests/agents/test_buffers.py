@@ -88,6 +88,27 @@ def test_mixed_sampler_replay_only_then_96_32():
     np.testing.assert_array_equal(batch.rewards[96:], 0.0)
 
 
+def test_mixed_sampler_waits_for_min_positive_transitions():
+    replay, positive = ReplayBuffer(2000), ReplayBuffer(2000)
+    _fill(replay, [100] * 5, reward=0.0)
+    sampler = MixedSampler(replay, positive, batch_size=128, positive_ratio=0.75, min_positive=300)
+    rng = np.random.default_rng(0)
+    _fill(positive, [150, 149], reward=1.0)  # 299: one short
+    assert len(positive) == 299 and sampler.n_positive == 0
+    assert sampler.sample(rng).rewards.sum() == 0
+    _fill(positive, [1], reward=1.0, start_id=10)
+    assert sampler.n_positive == 96
+    np.testing.assert_array_equal(sampler.sample(rng).rewards, [1.0] * 96 + [0.0] * 32)
+    # Fewer than a batch is allowed too: the positive buffer's slots are drawn with replacement.
+    small = MixedSampler(replay, ReplayBuffer(100), 128, 0.75, min_positive=10)
+    _fill(small.positive, [9], reward=1.0)
+    assert small.n_positive == 0
+    _fill(small.positive, [1], reward=1.0, start_id=3)
+    assert small.n_positive == 96 and len(small.sample(rng).rewards) == 128
+    with pytest.raises(ValueError, match="min_positive"):
+        MixedSampler(replay, positive, 128, 0.75, min_positive=0)
+
+
 def test_episode_buffer_flushes_the_episode():
     eb, pos = EpisodeBuffer(), ReplayBuffer(50)
     eb.start(np.zeros(18))

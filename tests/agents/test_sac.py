@@ -146,6 +146,39 @@ def test_a_mirroring_update_is_the_plain_update_of_the_mirrored_batch():
     assert not np.allclose(np.asarray(jax.tree_util.tree_leaves(other)[0]), np.asarray(jax.tree_util.tree_leaves(got)[0]))
 
 
+def test_alpha_max_clips_the_tuned_temperature_and_nothing_else():
+    # A target entropy far above any policy's: every Adam step raises log(alpha) by about its
+    # learning rate, from log(1) = 0, so the ceiling at 1 holds it at 0.
+    net, batch, key = NetworkConfig(hidden_sizes=(16, 16)), _random_batch(), jax.random.PRNGKey(3)
+    free = sac.make_nets(4, net, SACConfig(target_entropy=100.0))
+    capped = sac.make_nets(4, net, SACConfig(target_entropy=100.0, alpha_max=1.0))
+    high = sac.make_nets(4, net, SACConfig(target_entropy=100.0, alpha_max=10.0))
+    assert capped.log_alpha_max == 0.0 and free.log_alpha_max is None
+    state = sac.init_state(free, jax.random.PRNGKey(0), OBS, init_alpha=1.0)
+    want, _ = sac._update(state, batch, key, nets=free)
+    got, _ = sac._update(state, batch, key, nets=capped)
+    assert float(want.log_alpha) == pytest.approx(1e-3, rel=1e-3)  # Adam's first step: the learning rate
+    assert float(got.log_alpha) == 0.0
+    for name in ("actor_params", "critic_params", "target_critic_params", "alpha_opt_state"):
+        for g, w in zip(jax.tree_util.tree_leaves(getattr(got, name)), jax.tree_util.tree_leaves(getattr(want, name))):
+            np.testing.assert_array_equal(np.asarray(g), np.asarray(w))
+    above, _ = sac._update(state, batch, key, nets=high)  # a ceiling not reached changes nothing
+    assert float(above.log_alpha) == float(want.log_alpha)
+    frozen, _ = sac._update(state._replace(log_alpha=jax.numpy.float32(math.log(5.0))), batch, key, nets=capped,
+                            tune_alpha=False)
+    assert float(frozen.log_alpha) == pytest.approx(math.log(5.0))  # the ceiling binds the tuning only
+
+
+def test_positive_min_size_reaches_the_learners_sampler():
+    assert _learner("sac-p").sampler.min_positive == 8  # one batch (of the test's 8)
+    learner = _learner("sac-p", positive_min_size=12)
+    assert learner.sampler.min_positive == 12
+    _episode(learner, [100.0] * 5 + [0.0] * 5, tag=0.5)  # 10 positive transitions: not yet
+    assert len(learner.positive) == 10 and learner.sampler.n_positive == 0
+    _episode(learner, [100.0] * 5, tag=0.5)
+    assert len(learner.positive) == 15 and learner.sampler.n_positive == 6
+
+
 def test_sampled_actions_are_in_the_unit_box_and_deterministic_is_tanh_mean():
     learner = _learner()
     obs = np.random.default_rng(0).normal(size=OBS).astype(np.float32)
