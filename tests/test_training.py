@@ -511,6 +511,34 @@ def test_actor_average_is_the_final_policy_and_the_last_actor_is_kept_beside_it(
         plain.out, episodes=2, env=toy(), out=tmp_path / "plain-final")["scores"]
 
 
+def test_actor_checkpoint_flies_the_policy_a_run_would_keep_at_its_latest_checkpoint(tmp_path):
+    from sesac.evaluation import EvaluateArgs
+
+    for name, extra in (("averaged", dict(actor_average=0.5)), ("plain", {})):
+        finished = cfg_for(tmp_path, name, episodes=8, **extra)
+        train(finished, env=toy())  # the last checkpoint is at episode 8, the end
+        want = evaluate(finished.out, episodes=2, env=toy())
+        got = evaluate(finished.out, episodes=2, env=toy(), actor="checkpoint")
+        assert got["scores"] == want["scores"] and got["checkpoint_episode"] == 8
+        assert (finished.out / "eval" / "checkpoint-ep8" / "results.json").exists()
+    # A stopped run has no policy.msgpack, and its checkpoint's policy flies.
+    stopped = cfg_for(tmp_path, "stopped", episodes=8, actor_average=0.5)
+    assert train(stopped, env=toy(), stop_after=4)["finished"] is False
+    assert not (stopped.out / "policy.msgpack").exists()
+    with pytest.raises(ValueError, match="is the run finished"):
+        EvaluateArgs(stopped.out).validate()
+    EvaluateArgs(stopped.out, actor="checkpoint").validate()
+    assert evaluate(stopped.out, episodes=1, env=toy(), actor="checkpoint")["checkpoint_episode"] == 4
+    # A corrupt checkpoint is one clear error; a PPO run's checkpoint is not flown.
+    (stopped.out / "checkpoints" / "latest.npz").write_bytes(b"not a checkpoint")
+    with pytest.raises(ValueError, match="cannot read checkpoint"):
+        EvaluateArgs(stopped.out, actor="checkpoint", out=tmp_path / "elsewhere").validate()
+    ppo = cfg_for(tmp_path, "ppo", method="ppo", episodes=4)
+    train(ppo, env=toy())
+    with pytest.raises(ValueError, match="--actor must be final or last for a PPO run"):
+        EvaluateArgs(ppo.out, actor="checkpoint").validate()
+
+
 def test_actor_average_is_checked_and_sac_only(tmp_path):
     for bad in (0.0, 1.5):
         with pytest.raises(ValueError, match="--actor-average"):

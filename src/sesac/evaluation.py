@@ -20,7 +20,10 @@ import tyro
 
 from sesac.checks import check_out_dir, require
 from sesac.rollout import episode_seed, make_env, rollout
-from sesac.run_folder import CONFIG_FILE, EVAL_DIR, POLICY_FILE, load_train_config, read_policy
+from sesac.run_folder import (
+    CHECKPOINT_FILE, CONFIG_FILE, EVAL_DIR, POLICY_FILE, CheckpointError, checkpoint_episode, load_train_config, read_checkpoint_policy,
+    read_policy,
+)
 
 # ---- sesac evaluate -------------------------------------------------------------------------------
 @dataclass(frozen=True)
@@ -42,10 +45,12 @@ class EvaluateArgs:
     1: as in training; 0.1: is the flight robust to small perturbations?)."""
     suite: Literal["nominal", "randomized", "wind"] | None = None
     """Fly a held-out suite of starts (sesac.suites; --seed plays no part) instead of the nominal start; the files go to RUN/eval/suite-<name> unless --out."""
-    actor: Literal["final", "last"] = "final"
+    actor: Literal["final", "last", "checkpoint"] = "final"
     """Which actor flies: the final policy (policy.msgpack: with --actor-average the averaged
-    actor), or the last actor (policy_last.msgpack of an averaging run, else the same
-    policy.msgpack; its files go to RUN/eval/last unless --out)."""
+    actor), the last actor (policy_last.msgpack of an averaging run, else the same
+    policy.msgpack; its files go to RUN/eval/last unless --out), or the policy at the run's
+    latest checkpoint, the one it would keep if it ended there (an unfinished or stopped run
+    of the SAC family; its files go to RUN/eval/checkpoint-epN unless --out)."""
 
     def __post_init__(self) -> None:
         """Range checks, each a one-line ValueError naming the option (sesac.checks)."""
@@ -59,12 +64,20 @@ class EvaluateArgs:
     def validate(self) -> None:
         """Checks of the run folder and the output folder; ``sesac evaluate`` runs them first."""
         run = Path(self.run_dir)
-        for name in (CONFIG_FILE, POLICY_FILE):
+        for name in (CONFIG_FILE, CHECKPOINT_FILE if self.actor == "checkpoint" else POLICY_FILE):
             if not (run / name).is_file():
-                why = " (is the run finished?)" if name == POLICY_FILE else ""
+                why = {POLICY_FILE: " (is the run finished? --actor checkpoint flies an unfinished one)",
+                       CHECKPOINT_FILE: " (--actor checkpoint flies the policy of a run's latest checkpoint)"}.get(name, "")
                 raise ValueError(f"RUN must be a run folder of `sesac train`, got {str(run)!r}: it has no {name}{why}")
+        if self.actor == "checkpoint":
+            require(load_train_config(run).agent.algorithm == "sac", "--actor", self.actor,
+                    "final or last for a PPO run (its checkpoint is not flown)")
+            try:
+                checkpoint_episode(run)
+            except CheckpointError as e:  # a corrupt checkpoint: one line, no traceback
+                raise ValueError(str(e)) from e
         out = eval_dir(run, self.out, self.suite, self.actor)
-        option = "--out" if self.out is not None else f"--out (default {eval_dir(Path('RUN'), None, self.suite, self.actor)})"
+        option = "--out" if self.out is not None else f"--out (default {eval_dir(Path('RUN'), None, self.suite, 'checkpoint-epN' if self.actor == 'checkpoint' else self.actor)})"
         check_out_dir(out, option)
         if not self.force:
             check_no_evaluation(out, option)
@@ -83,6 +96,8 @@ def eval_dir(run_dir: Path, out: str | Path | None, suite: str | None = None, ac
     ``run_dir/eval/suite-<name>``; the last actor's: under ``run_dir/eval/last``)."""
     if out is not None:
         return Path(out)
+    if actor == "checkpoint":
+        actor = f"checkpoint-ep{checkpoint_episode(run_dir)}"
     base = Path(run_dir) / EVAL_DIR if actor == "final" else Path(run_dir) / EVAL_DIR / actor
     return base if suite is None else base / f"suite-{suite}"
 
@@ -99,7 +114,8 @@ def check_no_evaluation(out_dir: Path, option: str = "--out") -> None:
 
 def load_policy(run_dir: Path, obs_shape: tuple[int, ...], action_dim: int, actor_file: str = "final"):
     """(actor network, parameters) of the run's final policy, ``run_dir/policy.msgpack``
-    (``actor_file="last"``: of its last actor, :func:`sesac.run_folder.policy_file`)."""
+    (``actor_file="last"``: of its last actor, :func:`sesac.run_folder.policy_file`;
+    ``"checkpoint"``: of its latest checkpoint, :func:`sesac.run_folder.read_checkpoint_policy`)."""
     import jax
 
     from sesac.agents.networks import make_actor
@@ -107,6 +123,8 @@ def load_policy(run_dir: Path, obs_shape: tuple[int, ...], action_dim: int, acto
     agent = load_train_config(run_dir).agent
     actor = make_actor(agent.network, action_dim, state_dependent_std=agent.algorithm == "sac")
     template = actor.init(jax.random.PRNGKey(0), tuple(obs_shape))
+    if actor_file == "checkpoint":
+        return actor, read_checkpoint_policy(run_dir, template)
     return actor, read_policy(run_dir, template, actor_file)
 
 
@@ -180,6 +198,7 @@ def evaluate(
         "seed": seed,
         "action_noise": action_noise,
         "actor": actor,
+        **({"checkpoint_episode": checkpoint_episode(run_dir)} if actor == "checkpoint" else {}),
         "success_rate": float(np.mean(successes)),
         "successes": int(np.sum(successes)),
         "mean_score": float(scores_a.mean()),
@@ -222,7 +241,8 @@ def evaluate_suite(run_dir: str | Path, suite: str, episodes: int, out: str | Pa
     outcomes = fly_suite(env, act, suite_episodes(cfg.mission, suite, episodes), final, to_env=to_env)
     summary = {"run_dir": str(run_dir), "mission": cfg.mission, "method": cfg.method, "seed": cfg.seed,
                "trained_on": {"starts": cfg.starts, "wind": cfg.wind}, "suite": suite,
-               "actor": actor} | summarize_suite(outcomes)
+               "actor": actor} | ({"checkpoint_episode": checkpoint_episode(run_dir)} if actor == "checkpoint" else {}) \
+        | summarize_suite(outcomes)
     out_dir = eval_dir(run_dir, out, suite, actor)
     summary["files"] = write_suite(outcomes, summary, out_dir, f"{cfg.mission} {cfg.method} seed {cfg.seed}, {suite} suite")
     return summary

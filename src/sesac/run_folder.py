@@ -428,6 +428,32 @@ def read_policy(run_dir: str | Path, template, actor: str = "final"):
     return serialization.from_bytes(template, policy_file(run_dir, actor).read_bytes())
 
 
+def checkpoint_episode(run_dir: str | Path) -> int:
+    """The episodes the run's latest checkpoint holds (only its ``meta.json`` is read)."""
+    path = Path(run_dir) / CHECKPOINT_FILE
+    try:
+        with np.load(path, allow_pickle=False) as z:
+            return int(json.loads(z["meta.json"].tobytes().decode())["episode"])
+    except Exception as e:
+        raise CheckpointError(f"cannot read checkpoint {path}: {type(e).__name__}: {e}") from e
+
+
+def read_checkpoint_policy(run_dir: str | Path, template):
+    """The policy the run would keep if it ended at its latest checkpoint, in the structure of
+    ``template``: the averaged actor of an averaging run (``--actor-average``), else the actor.
+    A SAC-family run's only (PPO's checkpoint keeps actor and value network in one tree)."""
+    from sesac.agents import serialization
+
+    path = Path(run_dir) / CHECKPOINT_FILE
+    arrays, _ = load_checkpoint(path)
+    if "average_actor.msgpack" in arrays:
+        return serialization.from_bytes(template, arrays["average_actor.msgpack"].tobytes())
+    state = serialization.msgpack_restore(arrays["learner.msgpack"].tobytes())
+    if not isinstance(state, dict) or "actor_params" not in state:
+        raise CheckpointError(f"{path} holds no SAC actor (a PPO run's checkpoint is not flown; wait for its policy.msgpack)")
+    return serialization.from_state_dict(template, state["actor_params"])
+
+
 def write_summary(run_dir: Path, summary: dict[str, Any]) -> None:
     """Write ``summary.json`` atomically; the run is finished from then on."""
     tmp = Path(run_dir) / (SUMMARY_FILE + ".tmp")
