@@ -72,7 +72,7 @@ class SACConfig:
     alpha_max: float | None = None
     """Ceiling of the tuned temperature: log(alpha) is clipped to log(alpha_max) after each of its
     Adam steps. None: no ceiling (the paper, SB3); a variant against alpha and Q growing together
-    before the cool-down fixes alpha (docs/DESIGN.md, "A ceiling on the temperature")."""
+    before the cool-down fixes alpha (docs/DESIGN.md, "The runaway after the first success")."""
     target_entropy: float | None = None
     """Target entropy of the temperature tuning; None means -|A| = -4."""
     replay_capacity: int = 100_000

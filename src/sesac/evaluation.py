@@ -21,8 +21,8 @@ import tyro
 from sesac.checks import check_out_dir, require
 from sesac.rollout import episode_seed, make_env, rollout
 from sesac.run_folder import (
-    CHECKPOINT_FILE, CONFIG_FILE, EVAL_DIR, POLICY_FILE, CheckpointError, checkpoint_episode, load_train_config, read_checkpoint_policy,
-    read_policy,
+    CHECKPOINT_FILE, CONFIG_FILE, EVAL_DIR, POLICY_FILE, CheckpointError, checkpoint_episode, load_train_config,
+    read_checkpoint_policy, read_policy,
 )
 
 # ---- sesac evaluate -------------------------------------------------------------------------------
@@ -77,7 +77,8 @@ class EvaluateArgs:
             except CheckpointError as e:  # a corrupt checkpoint: one line, no traceback
                 raise ValueError(str(e)) from e
         out = eval_dir(run, self.out, self.suite, self.actor)
-        option = "--out" if self.out is not None else f"--out (default {eval_dir(Path('RUN'), None, self.suite, 'checkpoint-epN' if self.actor == 'checkpoint' else self.actor)})"
+        shown = eval_dir(Path("RUN"), None, self.suite, "checkpoint-epN" if self.actor == "checkpoint" else self.actor)
+        option = "--out" if self.out is not None else f"--out (default {shown})"
         check_out_dir(out, option)
         if not self.force:
             check_no_evaluation(out, option)
@@ -93,7 +94,8 @@ class EvaluationExistsError(ValueError):
 
 def eval_dir(run_dir: Path, out: str | Path | None, suite: str | None = None, actor: str = "final") -> Path:
     """The folder an evaluation of ``run_dir`` writes to: ``out``, or ``run_dir/eval`` (a suite's:
-    ``run_dir/eval/suite-<name>``; the last actor's: under ``run_dir/eval/last``)."""
+    ``run_dir/eval/suite-<name>``; the last actor's: under ``run_dir/eval/last``; the latest
+    checkpoint's: under ``run_dir/eval/checkpoint-ep<its episodes>``)."""
     if out is not None:
         return Path(out)
     if actor == "checkpoint":
