@@ -6,6 +6,7 @@ import csv
 import json
 import os
 import signal
+import zipfile
 
 import numpy as np
 import pytest
@@ -90,6 +91,24 @@ def test_resume_equals_uninterrupted(tmp_path, method, update_schedule, extra):
             assert (tmp_path / "part" / name).read_bytes() == (tmp_path / "full" / name).read_bytes()
     if method != "ppo":
         assert float(rows(tmp_path / "full")[-1]["updates"]) > 0
+
+
+def test_a_checkpoint_written_deflated_by_an_earlier_version_resumes_the_run(tmp_path):
+    full = cfg_for(tmp_path, "full", method="sesac")
+    train(full, env=toy())
+    part = cfg_for(tmp_path, "part", method="sesac")
+    with pytest.raises(RuntimeError, match="simulated crash"):
+        train(part, env=_CrashAt(6))  # checkpoint at 4
+    ckpt = tmp_path / "part" / run_folder.CHECKPOINT_FILE
+    with zipfile.ZipFile(ckpt) as z:  # today's are stored, not deflated
+        assert {i.compress_type for i in z.infolist()} == {zipfile.ZIP_STORED}
+    arrays, meta = run_folder.load_checkpoint(ckpt)
+    np.savez_compressed(ckpt, **arrays, **{"meta.json": np.frombuffer(json.dumps(meta).encode(), np.uint8)})
+    with zipfile.ZipFile(ckpt) as z:
+        assert {i.compress_type for i in z.infolist()} == {zipfile.ZIP_DEFLATED}
+    train(part, env=toy())
+    assert rows(tmp_path / "part") == rows(tmp_path / "full")
+    assert (tmp_path / "part" / "policy.msgpack").read_bytes() == (tmp_path / "full" / "policy.msgpack").read_bytes()
 
 
 def test_a_run_logged_before_a_column_was_added_resumes_with_it(tmp_path):
@@ -511,7 +530,7 @@ def test_actor_average_is_the_final_policy_and_the_last_actor_is_kept_beside_it(
         plain.out, episodes=2, env=toy(), out=tmp_path / "plain-final")["scores"]
 
 
-def test_actor_checkpoint_flies_the_policy_a_run_would_keep_at_its_latest_checkpoint(tmp_path):
+def test_actor_checkpoint_flies_the_policy_a_run_would_keep_at_its_latest_checkpoint(tmp_path, monkeypatch):
     from sesac.evaluation import EvaluateArgs
 
     for name, extra in (("averaged", dict(actor_average=0.5)), ("plain", {})):
@@ -529,6 +548,14 @@ def test_actor_checkpoint_flies_the_policy_a_run_would_keep_at_its_latest_checkp
         EvaluateArgs(stopped.out).validate()
     EvaluateArgs(stopped.out, actor="checkpoint").validate()
     assert evaluate(stopped.out, episodes=1, env=toy(), actor="checkpoint")["checkpoint_episode"] == 4
+    # The episodes come from the read that gave the policy: a second look at the file (which a
+    # still-running run may have rewritten in between) would fail here.
+    def second_read(run_dir):
+        raise AssertionError("the checkpoint was read twice")
+    monkeypatch.setattr("sesac.evaluation.checkpoint_episode", second_read)
+    again = evaluate(stopped.out, episodes=1, env=toy(), actor="checkpoint", force=True)
+    assert again["checkpoint_episode"] == 4 and (stopped.out / "eval" / "checkpoint-ep4" / "results.json").exists()
+    monkeypatch.undo()
     # A corrupt checkpoint is one clear error; a PPO run's checkpoint is not flown.
     (stopped.out / "checkpoints" / "latest.npz").write_bytes(b"not a checkpoint")
     with pytest.raises(ValueError, match="cannot read checkpoint"):

@@ -92,14 +92,16 @@ class EvaluationExistsError(ValueError):
     """The output folder already holds an evaluation (nothing is overwritten without ``force``)."""
 
 
-def eval_dir(run_dir: Path, out: str | Path | None, suite: str | None = None, actor: str = "final") -> Path:
+def eval_dir(run_dir: Path, out: str | Path | None, suite: str | None = None, actor: str = "final",
+             episode: int | None = None) -> Path:
     """The folder an evaluation of ``run_dir`` writes to: ``out``, or ``run_dir/eval`` (a suite's:
     ``run_dir/eval/suite-<name>``; the last actor's: under ``run_dir/eval/last``; the latest
-    checkpoint's: under ``run_dir/eval/checkpoint-ep<its episodes>``)."""
+    checkpoint's: under ``run_dir/eval/checkpoint-ep<its episodes>``, ``episode`` where the
+    caller has read it with the policy, else read from the checkpoint)."""
     if out is not None:
         return Path(out)
     if actor == "checkpoint":
-        actor = f"checkpoint-ep{checkpoint_episode(run_dir)}"
+        actor = f"checkpoint-ep{checkpoint_episode(run_dir) if episode is None else episode}"
     base = Path(run_dir) / EVAL_DIR if actor == "final" else Path(run_dir) / EVAL_DIR / actor
     return base if suite is None else base / f"suite-{suite}"
 
@@ -117,7 +119,15 @@ def check_no_evaluation(out_dir: Path, option: str = "--out") -> None:
 def load_policy(run_dir: Path, obs_shape: tuple[int, ...], action_dim: int, actor_file: str = "final"):
     """(actor network, parameters) of the run's final policy, ``run_dir/policy.msgpack``
     (``actor_file="last"``: of its last actor, :func:`sesac.run_folder.policy_file`;
-    ``"checkpoint"``: of its latest checkpoint, :func:`sesac.run_folder.read_checkpoint_policy`)."""
+    ``"checkpoint"``: of its latest checkpoint, :func:`load_policy_at`)."""
+    actor, params, _ = load_policy_at(run_dir, obs_shape, action_dim, actor_file)
+    return actor, params
+
+
+def load_policy_at(run_dir: Path, obs_shape: tuple[int, ...], action_dim: int, actor_file: str = "final"):
+    """(actor network, parameters, episodes): :func:`load_policy`, with the episodes the latest
+    checkpoint held for ``actor_file="checkpoint"``, read with the parameters in one read of the
+    file (:func:`sesac.run_folder.read_checkpoint_policy`; else None)."""
     import jax
 
     from sesac.agents.networks import make_actor
@@ -126,26 +136,28 @@ def load_policy(run_dir: Path, obs_shape: tuple[int, ...], action_dim: int, acto
     actor = make_actor(agent.network, action_dim, state_dependent_std=agent.algorithm == "sac")
     template = actor.init(jax.random.PRNGKey(0), tuple(obs_shape))
     if actor_file == "checkpoint":
-        return actor, read_checkpoint_policy(run_dir, template)
-    return actor, read_policy(run_dir, template, actor_file)
+        return (actor, *read_checkpoint_policy(run_dir, template))
+    return actor, read_policy(run_dir, template, actor_file), None
 
 
 def policy_pilot(run_dir: Path, env, action_noise: float = 0.0, seed: int = 0, actor_file: str = "final"):
-    """``(act, to_env)`` of a run's final policy for :func:`sesac.rollout.rollout`: the action is
-    ``tanh`` of the actor's mean (deterministic), mapped onto the env's action box. With
+    """``(act, to_env, episodes)`` of a run's final policy for :func:`sesac.rollout.rollout`: the
+    action is ``tanh`` of the actor's mean (deterministic), mapped onto the env's action box. With
     ``action_noise`` > 0 it is ``tanh(mean + action_noise * std * N(0, 1))``, the draws seeded by
-    ``seed``. ``actor_file``: the final policy or the last actor (:func:`load_policy`)."""
+    ``seed``. ``actor_file``: the final policy, the last actor or the latest checkpoint's policy
+    (:func:`load_policy_at`; ``episodes``: that checkpoint's, else None)."""
     import jax
     import jax.numpy as jnp
 
     from sesac.agents.networks import to_env_action
 
-    actor, params = load_policy(run_dir, env.observation_space.shape, int(np.prod(env.action_space.shape)), actor_file)
+    actor, params, episode = load_policy_at(run_dir, env.observation_space.shape, int(np.prod(env.action_space.shape)),
+                                            actor_file)
     low, high = env.action_space.low, env.action_space.high
     to_env = lambda a: to_env_action(a, low, high)  # noqa: E731
     if action_noise == 0.0:
         policy = jax.jit(lambda p, o: jnp.tanh(actor.apply(p, o[None])[0][0]))
-        return (lambda obs, info: np.asarray(policy(params, jnp.asarray(obs)))), to_env
+        return (lambda obs, info: np.asarray(policy(params, jnp.asarray(obs)))), to_env, episode
 
     @jax.jit
     def sampled(p, o, step):
@@ -154,7 +166,7 @@ def policy_pilot(run_dir: Path, env, action_noise: float = 0.0, seed: int = 0, a
         return jnp.tanh(mean[0] + action_noise * jnp.exp(log_std[0]) * noise)
 
     steps = itertools.count()
-    return (lambda obs, info: np.asarray(sampled(params, jnp.asarray(obs), next(steps)))), to_env
+    return (lambda obs, info: np.asarray(sampled(params, jnp.asarray(obs), next(steps)))), to_env, episode
 
 
 def evaluate(
@@ -173,14 +185,15 @@ def evaluate(
     from sesac.viz.trajectory import plot_trajectory
 
     run_dir = Path(run_dir)
-    out_dir = eval_dir(run_dir, out, actor=actor)
-    if not force:
-        check_no_evaluation(out_dir)
     cfg = load_train_config(run_dir)
     if env is None:
         env = make_env(cfg)
     final = Schedule.for_mission(cfg.mission, cfg.agent.curriculum).levels[-1]
-    act, to_env = policy_pilot(run_dir, env, action_noise, seed, actor)
+    # The policy first: a checkpoint's episodes name the folder, read with the policy it holds.
+    act, to_env, checkpoint_ep = policy_pilot(run_dir, env, action_noise, seed, actor)
+    out_dir = eval_dir(run_dir, out, actor=actor, episode=checkpoint_ep)
+    if not force:
+        check_no_evaluation(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
 
     scores, successes, first = [], [], None
@@ -200,7 +213,7 @@ def evaluate(
         "seed": seed,
         "action_noise": action_noise,
         "actor": actor,
-        **({"checkpoint_episode": checkpoint_episode(run_dir)} if actor == "checkpoint" else {}),
+        **({"checkpoint_episode": checkpoint_ep} if actor == "checkpoint" else {}),
         "success_rate": float(np.mean(successes)),
         "successes": int(np.sum(successes)),
         "mean_score": float(scores_a.mean()),
@@ -239,13 +252,13 @@ def evaluate_suite(run_dir: str | Path, suite: str, episodes: int, out: str | Pa
     # The suite gives every episode its start and weather; the run's own distribution plays no part.
     env = make_env(dataclasses.replace(cfg, starts="nominal", wind="none"))
     final = Schedule.for_mission(cfg.mission, cfg.agent.curriculum).levels[-1]
-    act, to_env = policy_pilot(run_dir, env, actor_file=actor)
+    act, to_env, checkpoint_ep = policy_pilot(run_dir, env, actor_file=actor)
     outcomes = fly_suite(env, act, suite_episodes(cfg.mission, suite, episodes), final, to_env=to_env)
     summary = {"run_dir": str(run_dir), "mission": cfg.mission, "method": cfg.method, "seed": cfg.seed,
                "trained_on": {"starts": cfg.starts, "wind": cfg.wind}, "suite": suite,
-               "actor": actor} | ({"checkpoint_episode": checkpoint_episode(run_dir)} if actor == "checkpoint" else {}) \
+               "actor": actor} | ({"checkpoint_episode": checkpoint_ep} if actor == "checkpoint" else {}) \
         | summarize_suite(outcomes)
-    out_dir = eval_dir(run_dir, out, suite, actor)
+    out_dir = eval_dir(run_dir, out, suite, actor, episode=checkpoint_ep)
     summary["files"] = write_suite(outcomes, summary, out_dir, f"{cfg.mission} {cfg.method} seed {cfg.seed}, {suite} suite")
     return summary
 

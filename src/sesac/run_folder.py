@@ -296,13 +296,18 @@ def extend(run_dir: Path, saved: dict[str, Any], episodes: int) -> None:
 
 # ---- checkpoints --------------------------------------------------------------------------------
 def save_checkpoint(path: Path, arrays: dict[str, np.ndarray], meta: dict[str, Any]) -> None:
-    """Write arrays and JSON-able ``meta`` atomically (temporary file, then ``os.replace``)."""
+    """Write arrays and JSON-able ``meta`` atomically (temporary file, then ``os.replace``).
+
+    Stored, not deflated: the buffers' float32 frames barely compress (a full 600k-slot MTCM
+    checkpoint, 86 MB: 74 MB deflated), and deflating took 10 s a save against 0.2 s
+    (``benchmarks/checkpoint_save.py``; docs/DESIGN.md, "Performance"). Checkpoints written
+    deflated by earlier versions load all the same."""
     path.parent.mkdir(parents=True, exist_ok=True)
     payload = dict(arrays)
     payload["meta.json"] = np.frombuffer(json.dumps(meta).encode(), np.uint8)
     tmp = path.with_name(path.name + ".tmp")
     with open(tmp, "wb") as f:
-        np.savez_compressed(f, **payload)
+        np.savez(f, **payload)
         f.flush()
         os.fsync(f.fileno())
     os.replace(tmp, path)
@@ -438,20 +443,23 @@ def checkpoint_episode(run_dir: str | Path) -> int:
         raise CheckpointError(f"cannot read checkpoint {path}: {type(e).__name__}: {e}") from e
 
 
-def read_checkpoint_policy(run_dir: str | Path, template):
-    """The policy the run would keep if it ended at its latest checkpoint, in the structure of
-    ``template``: the averaged actor of an averaging run (``--actor-average``), else the actor.
-    A SAC-family run's only (PPO's checkpoint keeps actor and value network in one tree)."""
+def read_checkpoint_policy(run_dir: str | Path, template) -> tuple[Any, int]:
+    """``(parameters, episodes)``: the policy the run would keep if it ended at its latest
+    checkpoint, in the structure of ``template`` (the averaged actor of an averaging run,
+    ``--actor-average``, else the actor), and the episodes that checkpoint holds, both from one
+    read of the file, so a run still writing checkpoints cannot make them disagree. A SAC-family
+    run's only (PPO's checkpoint keeps actor and value network in one tree)."""
     from sesac.agents import serialization
 
     path = Path(run_dir) / CHECKPOINT_FILE
-    arrays, _ = load_checkpoint(path)
+    arrays, meta = load_checkpoint(path)
+    episode = int(meta["episode"])
     if "average_actor.msgpack" in arrays:
-        return serialization.from_bytes(template, arrays["average_actor.msgpack"].tobytes())
+        return serialization.from_bytes(template, arrays["average_actor.msgpack"].tobytes()), episode
     state = serialization.msgpack_restore(arrays["learner.msgpack"].tobytes())
     if not isinstance(state, dict) or "actor_params" not in state:
         raise CheckpointError(f"{path} holds no SAC actor (a PPO run's checkpoint is not flown; wait for its policy.msgpack)")
-    return serialization.from_state_dict(template, state["actor_params"])
+    return serialization.from_state_dict(template, state["actor_params"]), episode
 
 
 def write_summary(run_dir: Path, summary: dict[str, Any]) -> None:
