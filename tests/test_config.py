@@ -140,6 +140,16 @@ def test_positive_min_size_and_alpha_max_are_checked_options():
         TrainConfig(method="ppo", alpha_max=1.0)
 
 
+def test_q_target_max_is_a_checked_option_of_the_sac_family():
+    assert TrainConfig(method="sesac-plus4").agent.sac.q_target_max is None
+    cfg = tyro.cli(TrainConfig, args=["--method", "sesac-plus4", "--q-target-max", "1000"])
+    assert cfg.agent.sac.q_target_max == 1000.0
+    with pytest.raises(ValueError, match="--q-target-max must be a finite number"):
+        TrainConfig(method="sesac", q_target_max=float("inf"))
+    with pytest.raises(ValueError, match="--q-target-max.*SAC-family"):
+        TrainConfig(method="ppo", q_target_max=1000.0)
+
+
 def test_mirror_is_a_probability_of_the_sac_family():
     assert TrainConfig(method="sesac-plus4").agent.sac.mirror == 0.0
     assert tyro.cli(TrainConfig, args=["--method", "sesac-plus4", "--mirror", "0.5"]).agent.sac.mirror == 0.5

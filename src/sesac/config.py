@@ -73,6 +73,11 @@ class SACConfig:
     """Ceiling of the tuned temperature: log(alpha) is clipped to log(alpha_max) after each of its
     Adam steps. None: no ceiling (the paper, SB3); a variant against alpha and Q growing together
     before the cool-down fixes alpha (docs/DESIGN.md, "The runaway after the first success")."""
+    q_target_max: float | None = None
+    """Ceiling of the critics' soft Bellman target, r + gamma (1 - d)(min Q' - alpha log pi'),
+    in the learner's reward units (after --reward-scale). None: no ceiling (the paper, SB3); a
+    variant against Q running away past any return the mission can pay (docs/DESIGN.md, "The
+    runaway after the first success")."""
     target_entropy: float | None = None
     """Target entropy of the temperature tuning; None means -|A| = -4."""
     replay_capacity: int = 100_000
@@ -443,6 +448,9 @@ class TrainConfig:
     batch, SPEC's reading; more is a variant, not the paper; SAC-P and after)."""
     alpha_max: float | None = None
     """Override: a ceiling on the tuned temperature alpha (a variant, not the paper; SAC family)."""
+    q_target_max: float | None = None
+    """Override: a ceiling on the critics' Bellman target, in the learner's reward units (a
+    variant, not the paper; SAC family)."""
     mirror: float | None = None
     """Override: replace each batch member by its left–right mirror image with this probability
     (0.5: half of every batch; a variant, not the paper; SAC family)."""
@@ -501,6 +509,7 @@ class TrainConfig:
                 "mirror",
                 "positive_min_size",
                 "alpha_max",
+                "q_target_max",
                 "cool_down_threshold",
                 "critic_lr_final",
                 "alpha_cool",
@@ -559,6 +568,7 @@ class TrainConfig:
             ("--mirror", self.mirror, lambda x: 0.0 <= x <= 1.0, "in [0, 1] (a probability)"),
             ("--positive-min-size", self.positive_min_size, lambda x: x >= 1, "at least 1 transition"),
             ("--alpha-max", self.alpha_max, lambda x: x > 0.0 and finite(x), "a positive number"),
+            ("--q-target-max", self.q_target_max, finite, "a finite number"),
             ("--success-score", self.success_score, finite, "a finite number"),
             ("--reward-scale", self.reward_scale, lambda x: x > 0.0 and finite(x), "a positive number"),
             ("--shaping-scale", self.shaping_scale, lambda x: x >= 0.0 and finite(x), "a number at least 0"),
@@ -577,6 +587,7 @@ class TrainConfig:
                                    ("--actor-average", self.actor_average is not None, "a SAC-family variant"),
                                    ("--mirror", self.mirror is not None, "a SAC-family variant"),
                                    ("--alpha-max", self.alpha_max is not None, "PPO has no temperature"),
+                                   ("--q-target-max", self.q_target_max is not None, "PPO has no Q critic"),
                                    ("--cool-down-counts", self.cool_down_counts is not None, "PPO has no temperature"),
                                    ("--critic-lr-final", self.critic_lr_final is not None, "PPO has no Q critic"),
                                    ("--critic-layer-norm", self.critic_layer_norm, "PPO has no Q critic")):

@@ -129,7 +129,7 @@ ADDED_SETTINGS = {
     "max_time_s": None, "reward_scale": None, "shaping_scale": None, "critic_lr_final": None,
     "replay_capacity": None, "updates_per_step": None, "ppo_normalize_reward": None,
     "distance_encoding": "linear", "actor_average": None, "cool_down_counts": None,
-    "mirror": None, "positive_min_size": None, "alpha_max": None,
+    "mirror": None, "positive_min_size": None, "alpha_max": None, "q_target_max": None,
 }
 """Settings newer than some run folders, with the value a folder without them was made with."""
 
@@ -141,7 +141,7 @@ ADDED_AGENT_SETTINGS = {"reward_scale": 1.0, "shaping_scale": 1.0}
 
 ADDED_SAC_SETTINGS = {"relabel": False, "positive_reset_on_level_up": False, "critic_lr_final": None,
                       "updates_per_step": 1, "actor_average": None, "cool_down_counts": "every-level",
-                      "mirror": 0.0, "positive_min_size": None, "alpha_max": None}
+                      "mirror": 0.0, "positive_min_size": None, "alpha_max": None, "q_target_max": None}
 """The same for the ``agent.sac`` section (results/grid was made before either)."""
 
 ADDED_PPO_SETTINGS = {"normalize_reward": False}

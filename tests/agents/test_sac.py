@@ -169,6 +169,32 @@ def test_alpha_max_clips_the_tuned_temperature_and_nothing_else():
     assert float(frozen.log_alpha) == pytest.approx(math.log(5.0))  # the ceiling binds the tuning only
 
 
+def test_q_target_max_clips_the_bellman_target_and_nothing_else():
+    # Every member terminal: the target is the reward alone, so the clipped loss is by hand
+    # 0.5 * sum over the two critics of mean((Q - min(r, V))^2).
+    net, key = NetworkConfig(hidden_sizes=(16, 16)), jax.random.PRNGKey(3)
+    batch = _random_batch()._replace(terminations=np.ones(16, np.float32),
+                                     rewards=np.linspace(-2.0, 2.0, 16).astype(np.float32))
+    free = sac.make_nets(4, net, SACConfig())
+    capped = sac.make_nets(4, net, SACConfig(q_target_max=0.5))
+    assert (free.q_target_max, capped.q_target_max) == (None, 0.5)
+    state = sac.init_state(free, jax.random.PRNGKey(0), OBS)
+    q = np.asarray(free.critic.apply(state.critic_params, batch.obs, batch.actions))  # (2, 16)
+    want = 0.5 * np.sum(np.mean((q - np.minimum(batch.rewards, 0.5)) ** 2, axis=1))
+    got, _ = sac.critic_loss(state.critic_params, state, capped, batch, key)
+    assert float(got) == pytest.approx(want, rel=1e-5)
+    plain, _ = sac.critic_loss(state.critic_params, state, free, batch, key)
+    assert float(plain) == pytest.approx(0.5 * np.sum(np.mean((q - batch.rewards) ** 2, axis=1)), rel=1e-5)
+    assert float(plain) != pytest.approx(float(got))
+    # A ceiling above every target changes no number of the update.
+    high = sac.make_nets(4, net, SACConfig(q_target_max=1e6))
+    bootstrapped = _random_batch()
+    want_state, _ = sac._update(state, bootstrapped, key, nets=free)
+    got_state, _ = sac._update(state, bootstrapped, key, nets=high)
+    for g, w in zip(jax.tree_util.tree_leaves(got_state), jax.tree_util.tree_leaves(want_state)):
+        np.testing.assert_array_equal(np.asarray(g), np.asarray(w))
+
+
 def test_positive_min_size_reaches_the_learners_sampler():
     assert _learner("sac-p").sampler.min_positive == 8  # one batch (of the test's 8)
     learner = _learner("sac-p", positive_min_size=12)

@@ -51,6 +51,7 @@ class SACNets(NamedTuple):
     target_entropy: float
     mirror: Mirror | None = None
     log_alpha_max: float | None = None
+    q_target_max: float | None = None
 
 
 class SACState(NamedTuple):
@@ -81,13 +82,13 @@ def make_nets(
     """
     log_alpha_max = None if sac.alpha_max is None else math.log(sac.alpha_max)
     return _make_nets(action_dim, network, sac.actor_lr, sac.critic_lr, sac.alpha_lr, float(gamma), sac.tau,
-                      sac.target_entropy, mirror, log_alpha_max)
+                      sac.target_entropy, mirror, log_alpha_max, sac.q_target_max)
 
 
 @lru_cache(maxsize=32)
 def _make_nets(action_dim: int, network: NetworkConfig, actor_lr: float, critic_lr: float, alpha_lr: float,
                gamma: float, tau: float, target_entropy: float | None, mirror: Mirror | None = None,
-               log_alpha_max: float | None = None) -> SACNets:
+               log_alpha_max: float | None = None, q_target_max: float | None = None) -> SACNets:
     # Cached on the settings the networks use only: learners that differ elsewhere (buffers,
     # cool-down) share one compiled update.
     return SACNets(
@@ -103,6 +104,7 @@ def _make_nets(action_dim: int, network: NetworkConfig, actor_lr: float, critic_
         target_entropy=float(-action_dim if target_entropy is None else target_entropy),
         mirror=mirror,
         log_alpha_max=log_alpha_max,
+        q_target_max=None if q_target_max is None else float(q_target_max),
     )
 
 
@@ -130,6 +132,8 @@ def critic_loss(critic_params, state: SACState, nets: SACNets, batch: Transition
     next_action, next_log_prob = tanh_gaussian_sample(mean, log_std, key)
     next_q = nets.critic.apply(state.target_critic_params, batch.next_obs, next_action).min(axis=0)
     target = batch.rewards + nets.gamma * (1.0 - batch.terminations) * (next_q - alpha * next_log_prob)
+    if nets.q_target_max is not None:  # the ceiling (SACConfig.q_target_max); without it every number is as before
+        target = jnp.minimum(target, jnp.float32(nets.q_target_max))
     q = nets.critic.apply(critic_params, batch.obs, batch.actions)
     loss = 0.5 * jnp.sum(jnp.mean((q - jax.lax.stop_gradient(target)) ** 2, axis=1))
     return loss, q.mean()
