@@ -1,6 +1,6 @@
 """What one checkpoint save costs a training run: the arrays of a real checkpoint written the way
-``sesac.run_folder.save_checkpoint`` writes them (stored) against deflated (``np.savez_compressed``,
-what it did before 2026-12-17), and read back.
+``sesac.run_folder.save_checkpoint`` writes them (stored) against deflated (``deflate=True``,
+what it always did before 2026-12-17), and read back.
 
 ``taskset -c 1 python -m benchmarks.checkpoint_save RUN/checkpoints/latest.npz [--repeat 3] [--json-out F]``
 """
@@ -13,8 +13,6 @@ import os
 import tempfile
 import time
 from pathlib import Path
-
-import numpy as np
 
 from sesac.run_folder import load_checkpoint, save_checkpoint
 
@@ -37,8 +35,7 @@ def measure(checkpoint: Path, repeat: int = 3) -> dict[str, object]:
     with tempfile.TemporaryDirectory() as tmp:
         stored, deflated = Path(tmp) / "stored.npz", Path(tmp) / "deflated.npz"
         out["stored_save_s"] = _time(lambda: save_checkpoint(stored, arrays, meta), repeat)
-        payload = dict(arrays) | {"meta.json": np.frombuffer(json.dumps(meta).encode(), np.uint8)}
-        out["deflated_save_s"] = _time(lambda: np.savez_compressed(deflated, **payload), repeat)
+        out["deflated_save_s"] = _time(lambda: save_checkpoint(deflated, arrays, meta, deflate=True), repeat)
         for name, path in (("stored", stored), ("deflated", deflated)):
             out[f"{name}_load_s"] = _time(lambda: load_checkpoint(path), repeat)
             out[f"{name}_mb"] = os.path.getsize(path) / 1e6

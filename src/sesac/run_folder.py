@@ -295,19 +295,20 @@ def extend(run_dir: Path, saved: dict[str, Any], episodes: int) -> None:
 
 
 # ---- checkpoints --------------------------------------------------------------------------------
-def save_checkpoint(path: Path, arrays: dict[str, np.ndarray], meta: dict[str, Any]) -> None:
+def save_checkpoint(path: Path, arrays: dict[str, np.ndarray], meta: dict[str, Any], deflate: bool = False) -> None:
     """Write arrays and JSON-able ``meta`` atomically (temporary file, then ``os.replace``).
 
-    Stored, not deflated: the buffers' float32 frames barely compress (a full 600k-slot MTCM
-    checkpoint, 86 MB: 74 MB deflated), and deflating took 10 s a save against 0.2 s
-    (``benchmarks/checkpoint_save.py``; docs/DESIGN.md, "Performance"). Checkpoints written
-    deflated by earlier versions load all the same."""
+    Stored, not deflated, unless ``deflate``: the buffers' float32 frames barely compress (a full
+    600k-slot MTCM checkpoint, 86 MB: 74 MB deflated), and deflating took 13.8 s a save against
+    1.0 s (``benchmarks/checkpoint_save.py``; docs/DESIGN.md, "Performance"). ``deflate=True``
+    writes what earlier versions wrote, the smaller file for committing an early-run checkpoint
+    (its empty slots deflate); :func:`load_checkpoint` reads both."""
     path.parent.mkdir(parents=True, exist_ok=True)
     payload = dict(arrays)
     payload["meta.json"] = np.frombuffer(json.dumps(meta).encode(), np.uint8)
     tmp = path.with_name(path.name + ".tmp")
     with open(tmp, "wb") as f:
-        np.savez(f, **payload)
+        (np.savez_compressed if deflate else np.savez)(f, **payload)
         f.flush()
         os.fsync(f.fileno())
     os.replace(tmp, path)
