@@ -579,3 +579,54 @@ def test_cool_down_counts_is_sac_only(tmp_path):
     assert cfg_for(tmp_path, cool_down_counts="final-goal").agent.sac.cool_down_counts == "final-goal"
     with pytest.raises(ValueError, match="--cool-down-counts"):
         cfg_for(tmp_path, method="ppo", cool_down_counts="final-goal")
+
+
+def test_a_fork_with_the_source_settings_flies_on_as_the_source_does(tmp_path):
+    train(cfg_for(tmp_path, "full"), env=toy())
+    train(cfg_for(tmp_path, "source"), env=toy(), stop_after=4)  # checkpoint at 4
+    fork = cfg_for(tmp_path, "fork", fork_from=tmp_path / "source")
+    assert train(fork, env=toy())["finished"] is True
+    assert rows(tmp_path / "fork") == rows(tmp_path / "full")
+    assert (tmp_path / "fork" / "policy.msgpack").read_bytes() == (tmp_path / "full" / "policy.msgpack").read_bytes()
+    record = json.loads((tmp_path / "fork" / "fork.json").read_text())
+    assert record == {"from": str(tmp_path / "source"), "episode": 4, "changed": {}}
+    assert yaml.safe_load((tmp_path / "fork" / "config.yaml").read_text())["fork_from"] == str(tmp_path / "source")
+    assert {p.name for p in run_folder.trajectory_files(tmp_path / "fork")} == {
+        p.name for p in run_folder.trajectory_files(tmp_path / "full")}
+    assert len(rows(tmp_path / "source")) == 4  # the source is left as it was
+    assert train(fork, env=toy())["finished"] is True  # the same command finds the fork done
+
+
+def test_a_fork_trains_under_its_own_settings_from_the_checkpoint_on(tmp_path):
+    train(cfg_for(tmp_path, "source"), env=toy(), stop_after=4)
+    train(cfg_for(tmp_path, "source"), env=toy())  # finished: its checkpoint is at episode 10
+    fork = cfg_for(tmp_path, "fork", episodes=14, critic_lr=1e-2, fork_from=tmp_path / "source")
+    train(fork, env=toy(), stop_after=2)  # interrupted: the same command resumes the fork
+    train(fork, env=toy())
+    got, source = rows(tmp_path / "fork"), rows(tmp_path / "source")
+    assert len(got) == 14 and got[:10] == source
+    record = json.loads((tmp_path / "fork" / "fork.json").read_text())
+    assert record["episode"] == 10
+    assert record["changed"] == {"critic_lr": [None, 1e-2], "agent.sac.critic_lr": [1e-3, 1e-2]}
+    with pytest.raises(ConfigMismatchError, match="fork_from"):
+        train(cfg_for(tmp_path, "fork", episodes=14, critic_lr=1e-2), env=toy())
+
+
+@pytest.mark.parametrize(
+    ("source_kw", "fork_kw", "error", "match"),
+    [({}, {"mission": "mtcm"}, ConfigMismatchError, "a pam run, into a mtcm run"),
+     ({}, {"episodes": 4}, ConfigMismatchError, "already holds 4 episodes"),
+     ({}, {"encoder_channels": 5}, CheckpointError, "does not fit this command's settings"),
+     ({"checkpoint_every": 100}, {}, CheckpointError, "it has no checkpoints/latest.npz")],
+)
+def test_a_fork_that_cannot_be_made_is_a_clear_error_and_writes_nothing(tmp_path, source_kw, fork_kw, error, match):
+    with pytest.raises(RuntimeError, match="simulated crash"):
+        train(cfg_for(tmp_path, "source", **source_kw), env=_CrashAt(6))  # checkpoint at 4 (every 4)
+    with pytest.raises(error, match=match):
+        train(cfg_for(tmp_path, "fork", fork_from=tmp_path / "source", **fork_kw), env=toy())
+    assert not (tmp_path / "fork").exists()
+
+
+def test_a_run_cannot_fork_from_itself(tmp_path):
+    with pytest.raises(ConfigMismatchError, match="the run folder itself"):
+        train(cfg_for(tmp_path, "other", fork_from=tmp_path / "other"), env=toy())

@@ -387,6 +387,10 @@ class TrainConfig:
     """Save the trajectory of every this many episodes (0: never); the last is always saved."""
     progress: bool = True
     """Show a progress bar."""
+    fork_from: Path | None = None
+    """Start a new run from the latest checkpoint of this run folder (same mission): its learner,
+    curriculum and episodes so far, trained on under this command's settings (fork.json records
+    what changed). Ablations from a shared prefix; the same command resumes the fork."""
     agent_hz: int = 5
     """Agent decisions per simulated second."""
     sim_hz: int = 120
@@ -640,3 +644,9 @@ class TrainConfig:
         """Checks that need the file system or the JSBSim data; ``sesac train`` runs them first."""
         check_aircraft(self.aircraft)
         check_out_dir(self.out)
+        if self.fork_from is not None and not (Path(self.out) / "checkpoints" / "latest.npz").exists():
+            # (A fork that has begun resumes from its own checkpoint: its source is no longer read.)
+            source = Path(self.fork_from)
+            require(source.is_dir(), "--fork-from", str(source), "a run folder (it is not a folder)")
+            require((source / "checkpoints" / "latest.npz").is_file(), "--fork-from", str(source),
+                    "a run folder with a checkpoint (checkpoints/latest.npz)")

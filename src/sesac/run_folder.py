@@ -11,6 +11,8 @@ RUN/
                        actor, or with --actor-average the exponential average of the actor
   policy_last.msgpack  with --actor-average: the last actor
   summary.json         written last, only when every episode has run: marks the run finished
+  fork.json            with --fork-from: the run and checkpoint episode it started from, and the
+                       settings it changed
   eval/                what ``sesac evaluate RUN`` writes
 ```
 
@@ -31,6 +33,7 @@ import csv
 import json
 import math
 import os
+import shutil
 from dataclasses import fields
 from pathlib import Path
 from typing import Any
@@ -52,6 +55,7 @@ CHECKPOINT_FILE = Path("checkpoints") / "latest.npz"
 TRAJECTORIES_DIR = "trajectories"
 TB_DIR = "tb"
 EVAL_DIR = "eval"
+FORK_FILE = "fork.json"
 
 CSV_COLUMNS = (
     "episode",
@@ -129,7 +133,7 @@ ADDED_SETTINGS = {
     "max_time_s": None, "reward_scale": None, "shaping_scale": None, "critic_lr_final": None,
     "replay_capacity": None, "updates_per_step": None, "ppo_normalize_reward": None,
     "distance_encoding": "linear", "actor_average": None, "cool_down_counts": None,
-    "mirror": None, "positive_min_size": None, "alpha_max": None, "q_target_max": None,
+    "mirror": None, "positive_min_size": None, "alpha_max": None, "q_target_max": None, "fork_from": None,
 }
 """Settings newer than some run folders, with the value a folder without them was made with."""
 
@@ -292,6 +296,61 @@ def extend(run_dir: Path, saved: dict[str, Any], episodes: int) -> None:
         (run_dir / POLICY_FILE).unlink(missing_ok=True)
         (run_dir / LAST_POLICY_FILE).unlink(missing_ok=True)
     _write_yaml(run_dir / CONFIG_FILE, dict(saved, episodes=episodes))
+
+
+def read_fork_source(source: Path, run_dir: Path, cfg: TrainConfig) -> tuple[dict[str, np.ndarray], dict[str, Any]]:
+    """The latest checkpoint of the run ``source``, checked as a start for the new run ``run_dir``
+    of ``cfg`` (the same mission, fewer episodes than ``cfg.episodes``); nothing is written."""
+    source, run_dir = Path(source), Path(run_dir)
+    if source.resolve() == run_dir.resolve():
+        raise ConfigMismatchError(f"--fork-from {source} is the run folder itself; fork into another --out")
+    for name, what in ((CONFIG_FILE, "its settings"), (EPISODES_FILE, "its episodes"), (CHECKPOINT_FILE, "a checkpoint")):
+        if not (source / name).is_file():
+            raise CheckpointError(f"cannot fork {source}: it has no {name} ({what}); nothing was written")
+    saved = read_config(source)
+    if saved.get("mission") != cfg.mission:
+        raise ConfigMismatchError(
+            f"cannot fork {source}, a {saved.get('mission')} run, into a {cfg.mission} run; nothing was written"
+        )
+    arrays, meta = load_checkpoint(source / CHECKPOINT_FILE)
+    episode = int(meta["episode"])
+    if cfg.episodes <= episode:
+        raise ConfigMismatchError(
+            f"--episodes {cfg.episodes}: the checkpoint of {source} already holds {episode} episodes; "
+            "ask for more to train on from it"
+        )
+    return arrays, meta
+
+
+def write_fork(source: Path, run_dir: Path, cfg: TrainConfig, arrays: dict[str, np.ndarray],
+               meta: dict[str, Any]) -> dict[str, Any]:
+    """Make ``run_dir`` the run of ``cfg`` forked from ``source`` at the checkpoint ``arrays, meta``
+    (:func:`read_fork_source`'s).
+
+    It gets ``cfg``'s config.yaml, the source's episodes.csv rows and trajectories up to that
+    checkpoint, ``fork.json`` (the source, the checkpoint's episode and every setting that differs
+    from the source's config.yaml; returned), and last the checkpoint, so that a fork cut short is
+    forked again by the same command. A source still running has logged at least the checkpoint's
+    episodes by the time it wrote it.
+    """
+    source, run_dir = Path(source), Path(run_dir)
+    episode = int(meta["episode"])
+    old, new = _flatten(read_config(source)), _flatten(config_dict(cfg))
+    skip = set(IGNORED_CONFIG_KEYS) | {"episodes", "fork_from"}
+    changed = {k: [old.get(k), new.get(k)] for k in sorted(set(old) | set(new))
+               if k not in skip and old.get(k) != new.get(k)}
+    run_dir.mkdir(parents=True, exist_ok=True)
+    write_config(run_dir, cfg)
+    (run_dir / EPISODES_FILE).write_bytes((source / EPISODES_FILE).read_bytes())
+    truncate_episodes(run_dir, episode)
+    (run_dir / TRAJECTORIES_DIR).mkdir(exist_ok=True)
+    for path in trajectory_files(source):
+        if int(path.stem[2:]) < episode:
+            shutil.copyfile(path, run_dir / TRAJECTORIES_DIR / path.name)
+    record = {"from": str(source), "episode": episode, "changed": changed}
+    (run_dir / FORK_FILE).write_text(json.dumps(record, indent=2) + "\n")
+    save_checkpoint(run_dir / CHECKPOINT_FILE, arrays, meta)
+    return record
 
 
 # ---- checkpoints --------------------------------------------------------------------------------

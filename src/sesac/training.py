@@ -155,9 +155,15 @@ def train(
             run_folder.extend(run_dir, saved, cfg.episodes)
         elif run_folder.is_finished(run_dir):
             return run_folder.read_summary(run_dir)
-    resume = ckpt_path.exists()
-    arrays, meta = run_folder.load_checkpoint(ckpt_path) if resume else ({}, {})
-    if resume:
+    # A fork (--fork-from, a folder without a checkpoint yet) resumes the source's checkpoint; its
+    # folder is written only once that checkpoint has been restored under this command's settings.
+    forking = cfg.fork_from is not None and not ckpt_path.exists()
+    resume = forking or ckpt_path.exists()
+    arrays, meta = {}, {}
+    if forking:
+        arrays, meta = run_folder.read_fork_source(Path(cfg.fork_from), run_dir, cfg)
+    elif resume:
+        arrays, meta = run_folder.load_checkpoint(ckpt_path)
         written = datetime.fromtimestamp(ckpt_path.stat().st_mtime).astimezone().isoformat(timespec="seconds")
         print(f"resuming {run_dir} at episode {meta.get('episode', '?')} of {cfg.episodes} (checkpoint of {written})",
               file=sys.stderr)
@@ -188,10 +194,20 @@ def train(
             wall_before = float(meta["wall_time_s"])
             recent.extend(meta["recent_success"])
         except Exception as e:  # a checkpoint of another layout or a damaged one
+            if forking:
+                raise CheckpointError(
+                    f"the checkpoint of {cfg.fork_from} does not fit this command's settings ({type(e).__name__}: {e}); "
+                    "a fork may change how the learner trains, not the shapes of its networks and buffers. "
+                    "Nothing was written."
+                ) from e
             raise CheckpointError(
                 f"checkpoint {ckpt_path} does not fit this run ({type(e).__name__}: {e}). Nothing was deleted; "
                 "move the file away to restart the run from its beginning, or use another --out."
             ) from e
+        if forking:
+            record = run_folder.write_fork(Path(cfg.fork_from), run_dir, cfg, arrays, meta)
+            changed = ", ".join(f"{k} {a!r} -> {b!r}" for k, (a, b) in record["changed"].items()) or "nothing"
+            print(f"forked {cfg.fork_from} at episode {start} into {run_dir}; changed: {changed}", file=sys.stderr)
         run_folder.truncate_episodes(run_dir, start)
     else:
         run_dir.mkdir(parents=True, exist_ok=True)

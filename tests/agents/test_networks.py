@@ -101,6 +101,17 @@ def test_from_bytes_takes_the_templates_structure_and_rejects_another():
         serialization.from_bytes({"b": tree["b"], "a": (tree["a"][0],)}, serialization.to_bytes(tree))
 
 
+def test_check_like_names_the_first_leaf_of_another_shape_or_dtype():
+    tree = {"w": np.zeros((3, 2), np.float32), "n": (np.int32(4), 7)}
+    serialization.check_like(tree, serialization.from_bytes(tree, serialization.to_bytes(tree)))
+    wider = {"w": np.zeros((3, 5), np.float32), "n": (np.int32(4), 7)}
+    with pytest.raises(ValueError, match=r"the checkpoint's \['w'\] is float32\[3, 5\], this run's is float32\[3, 2\]"):
+        serialization.check_like(tree, serialization.from_bytes(tree, serialization.to_bytes(wider)))
+    other = {"w": np.zeros((3, 2), np.float32), "n": (np.int64(4), 7)}
+    with pytest.raises(ValueError, match=r"\['n'\]\[0\] is int64\[\], this run's is int32\[\]"):
+        serialization.check_like(tree, serialization.from_bytes(tree, serialization.to_bytes(other)))
+
+
 # ---- against flax itself, where it is installed ----------------------------------------------------
 def _flax():
     return pytest.importorskip("flax.serialization"), pytest.importorskip("tests.agents.flax_networks")

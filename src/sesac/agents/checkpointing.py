@@ -27,7 +27,9 @@ def core_checkpoint(learner) -> tuple[dict[str, np.ndarray], dict[str, Any]]:
 
 def core_restore(learner, arrays: dict[str, np.ndarray], meta: dict[str, Any]) -> None:
     """Undo :func:`core_checkpoint` on ``learner``."""
-    learner.state = serialization.from_bytes(learner.state, arrays["learner.msgpack"].tobytes())
+    state = serialization.from_bytes(learner.state, arrays["learner.msgpack"].tobytes())
+    serialization.check_like(learner.state, state)
+    learner.state = state
     learner.key = jnp.asarray(arrays["key"], jnp.uint32)
     learner.rng.bit_generator.state = meta["rng"]
     learner.cool_down.load_state_dict(meta["cool_down"])

@@ -579,8 +579,9 @@ class SACLearner:
         self.final_goal_successes = int(meta.get("final_goal_successes", 0))  # 0: a checkpoint from before
         self.average_actor_params = None  # a checkpoint without one: the average starts again at the next episode
         if "average_actor.msgpack" in arrays and self.cfg.sac.actor_average is not None:
-            self.average_actor_params = jax.tree_util.tree_map(
-                jnp.asarray, serialization.from_bytes(self.state.actor_params, arrays["average_actor.msgpack"].tobytes()))
+            average = serialization.from_bytes(self.state.actor_params, arrays["average_actor.msgpack"].tobytes())
+            serialization.check_like(self.state.actor_params, average, "checkpoint's average actor")
+            self.average_actor_params = jax.tree_util.tree_map(jnp.asarray, average)
         self._maybe_slow_critic()
         for name, buf in (("replay", self.replay), ("positive", self.positive)):
             if buf is not None:

@@ -106,3 +106,22 @@ def msgpack_restore(data: bytes) -> Any:
 def from_bytes(template: Any, data: bytes) -> Any:
     """The tree of msgpack ``data`` in the structure of ``template`` (``flax.serialization.from_bytes``)."""
     return from_state_dict(template, msgpack_restore(data))
+
+
+def check_like(template: Any, tree: Any, what: str = "checkpoint") -> None:
+    """Raise ValueError unless every array leaf of ``tree`` has the shape and dtype of ``template``'s.
+
+    :func:`from_bytes` keeps flax's rule of using only the template's structure; a learner
+    restoring its state checks the leaves too, so that a checkpoint of other networks (another
+    ``--encoder-channels``, say) is an error when it is read, not a reshape failure mid-episode.
+    """
+    leaves = jax.tree_util.tree_leaves_with_path(template)
+    got = jax.tree_util.tree_leaves(tree)
+    for (path, want), have in zip(leaves, got, strict=True):
+        if not hasattr(want, "shape"):
+            continue
+        if np.shape(have) != tuple(want.shape) or np.asarray(have).dtype != np.dtype(want.dtype):
+            raise ValueError(
+                f"the {what}'s {jax.tree_util.keystr(path)} is {np.asarray(have).dtype}{list(np.shape(have))}, "
+                f"this run's is {np.dtype(want.dtype)}{list(want.shape)}"
+            )
