@@ -46,6 +46,8 @@ CASES = [
     (["train", "--curriculum-window", "2"], "--curriculum-window", "N (5)"),
     (["train", "--learning-starts", "-1"], "--learning-starts", "at least 0"),
     (["train", "--checkpoint-every", "0"], "--checkpoint-every", "at least 1"),
+    (["train", "--encoder-init", "oldest"], "--encoder-init", "newest"),
+    (["train", "--encoder-init", "newest", "--encoder-channels", "0"], "--encoder-init", "--encoder-channels 0"),
     (["train", "--fork-from", MISSING], "--fork-from", "not a folder"),
     (["train", "--fork-from", FILE], "--fork-from", "not a folder"),
     (["train", "--fork-from", DIR], "--fork-from", "with a checkpoint"),

@@ -150,6 +150,16 @@ def test_q_target_max_is_a_checked_option_of_the_sac_family():
         TrainConfig(method="ppo", q_target_max=1000.0)
 
 
+def test_encoder_init_reaches_the_network_and_needs_an_encoder():
+    assert TrainConfig(method="sesac-plus4").agent.network.encoder_init == "mean"
+    cfg = tyro.cli(TrainConfig, args=["--method", "sesac-plus4", "--encoder-init", "newest"])
+    assert cfg.agent.network.encoder_init == "newest" and cfg.agent.network.encoder_channels == 1
+    assert TrainConfig(method="ppo", encoder_init="newest").agent.network.encoder_init == "newest"
+    with pytest.raises(ValueError, match="--encoder-init must be mean with --encoder-channels 0"):
+        TrainConfig(method="sesac", encoder_init="newest", encoder_channels=0)
+    assert TrainConfig(method="sesac", encoder_init="mean", encoder_channels=0).agent.network.encoder_channels == 0
+
+
 def test_mirror_is_a_probability_of_the_sac_family():
     assert TrainConfig(method="sesac-plus4").agent.sac.mirror == 0.0
     assert tyro.cli(TrainConfig, args=["--method", "sesac-plus4", "--mirror", "0.5"]).agent.sac.mirror == 0.5

@@ -22,6 +22,7 @@ Algorithm = Literal["sac", "ppo"]
 CoolDownMode = Literal["cumulative", "consecutive"]
 CoolDownCounts = Literal["every-level", "final-goal"]
 Mission = Literal["pam", "mtcm"]
+EncoderInit = Literal["mean", "newest"]
 MISSIONS: tuple[str, ...] = get_args(Mission)
 """The missions: precision approach (Table 5) and moving-target chase (Table 6)."""
 Method = Literal["ppo", "sac", "sac-p", "sac-pc", "sesac", "sesac-plus", "sesac-plus2", "sesac-plus3", "sesac-plus4"]
@@ -47,6 +48,9 @@ class NetworkConfig:
     """Eq. (4) kernels over the 15 frames; each gives 18 features (the paper: one; 0: flat window)."""
     critic_layer_norm: bool = False
     """LayerNorm before each hidden SELU of the critics (not the paper: against late divergence)."""
+    encoder_init: EncoderInit = "mean"
+    """How the Eq. (4) kernels start: mean, the window's mean (ours; the paper does not say), or
+    newest, one-hot on the newest frame (a variant: trained actors weight it most)."""
     log_std_min: float = -20.0
     """Lower clip of the SAC actor's log standard deviation."""
     log_std_max: float = 2.0
@@ -487,6 +491,9 @@ class TrainConfig:
     (at least N; a variant, not the paper: the default is Algorithm 2's N in a row)."""
     encoder_channels: int | None = None
     """Override: Eq. (4) kernels."""
+    encoder_init: EncoderInit | None = None
+    """Override: start the Eq. (4) kernels as the window's mean (ours) or one-hot on the newest
+    frame (newest; a variant, not the paper)."""
     critic_layer_norm: bool | None = None
     """Override: LayerNorm before each hidden SELU of the critics (a variant, not the paper; SAC family)."""
     ppo_n_steps: int | None = None
@@ -531,6 +538,8 @@ class TrainConfig:
             net["encoder_channels"] = self.encoder_channels
         if self.critic_layer_norm is not None:
             net["critic_layer_norm"] = self.critic_layer_norm
+        if self.encoder_init is not None:
+            net["encoder_init"] = self.encoder_init
         ppo = {k: v for k, v in (("n_steps", self.ppo_n_steps), ("normalize_reward", self.ppo_normalize_reward))
                if v is not None}
         curriculum = base.curriculum
@@ -603,6 +612,8 @@ class TrainConfig:
                     "used with a method that keeps a positive buffer (sac-p, sac-pc, sesac and ours)")
             require(self.positive_min_size <= agent.sac.positive_capacity, "--positive-min-size",
                     self.positive_min_size, f"at most the positive buffer's {agent.sac.positive_capacity} slots")
+        require(self.encoder_init is None or self.encoder_init == "mean" or self.agent.network.encoder_channels > 0,
+                "--encoder-init", self.encoder_init, "mean with --encoder-channels 0 (the flat window has no kernel)")
         require(self.ppo_normalize_reward is None or self.method == "ppo", "--ppo-normalize-reward", self.method,
                 "used with --method ppo (the SAC family has its own --reward-scale)")
         # A mission's reading given for the other mission would do nothing: say so.

@@ -134,10 +134,11 @@ ADDED_SETTINGS = {
     "replay_capacity": None, "updates_per_step": None, "ppo_normalize_reward": None,
     "distance_encoding": "linear", "actor_average": None, "cool_down_counts": None,
     "mirror": None, "positive_min_size": None, "alpha_max": None, "q_target_max": None, "fork_from": None,
+    "encoder_init": None,
 }
 """Settings newer than some run folders, with the value a folder without them was made with."""
 
-ADDED_NETWORK_SETTINGS = {"critic_layer_norm": False}
+ADDED_NETWORK_SETTINGS = {"critic_layer_norm": False, "encoder_init": "mean"}
 """The same for the ``agent.network`` section."""
 
 ADDED_AGENT_SETTINGS = {"reward_scale": 1.0, "shaping_scale": 1.0}

@@ -9,7 +9,7 @@ import jax
 import numpy as np
 import pytest
 
-from sesac.agents import sac
+from sesac.agents import networks, sac
 from sesac.agents.buffers import ReplayBuffer
 from sesac.agents.networks import TemporalEncoder, to_env_action
 from sesac.agents.cool_down import CoolDownAlpha
@@ -49,6 +49,39 @@ def test_encoder_is_eq4_weighted_sum_of_frames():
     assert enc.apply(params, obs).shape == (2, 18)
     three = TemporalEncoder(3)
     assert three.apply(three.init(jax.random.PRNGKey(0), OBS), obs).shape == (2, 54)
+
+
+def test_newest_frame_encoders_move_each_kernel_from_the_mean_to_the_newest_frame():
+    tree = {"TemporalEncoder_0": {"kernel": np.full((15, 2), 1 / 15, np.float32), "bias": np.ones(2, np.float32)},
+            "VmapCritic_0": {"TemporalEncoder_0": {"kernel": np.full((2, 15, 1), 1 / 15 + 0.5, np.float32),
+                                                   "bias": np.zeros((2, 1), np.float32)}},
+            "MLP_0": {"Dense_0": {"kernel": np.full((3, 3), 1 / 15, np.float32)}}}
+    out = networks.newest_frame_encoders(tree)
+    want = np.zeros((15, 2), np.float32)
+    want[-1] = 1.0  # the window is oldest first
+    np.testing.assert_allclose(out["TemporalEncoder_0"]["kernel"], want, atol=1e-7)
+    np.testing.assert_allclose(out["VmapCritic_0"]["TemporalEncoder_0"]["kernel"], np.broadcast_to(want[:, :1] + 0.5, (2, 15, 1)), atol=1e-6)
+    np.testing.assert_array_equal(out["TemporalEncoder_0"]["bias"], tree["TemporalEncoder_0"]["bias"])
+    assert out["MLP_0"] == tree["MLP_0"]
+
+
+def test_a_learner_with_newest_encoders_differs_only_in_its_kernels():
+    mean, newest = _learner(), _learner()
+    cfg = dataclasses.replace(newest.cfg, network=dataclasses.replace(newest.cfg.network, encoder_init="newest"))
+    newest = SACLearner(cfg, OBS, 4, seed=0, learning_starts=0)
+    shift = np.zeros((15, 1), np.float32)
+    shift[-1] = 1.0
+    shift -= 1 / 15
+    for name in ("actor_params", "critic_params", "target_critic_params"):
+        a, b = getattr(mean.state, name), getattr(newest.state, name)
+        flat_a = jax.tree_util.tree_leaves_with_path(a)
+        for (path, x), y in zip(flat_a, jax.tree_util.tree_leaves(b), strict=True):
+            if "TemporalEncoder_0" in jax.tree_util.keystr(path) and "kernel" in jax.tree_util.keystr(path):
+                np.testing.assert_allclose(np.asarray(y), np.asarray(x) + shift, atol=1e-6)
+            else:
+                np.testing.assert_array_equal(np.asarray(y), np.asarray(x))
+    obs = np.random.default_rng(1).normal(size=OBS).astype(np.float32)
+    assert not np.allclose(mean.act(obs, deterministic=True), newest.act(obs, deterministic=True))
 
 
 def test_critic_layer_norm_normalizes_each_hidden_layer_before_selu():

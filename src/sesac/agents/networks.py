@@ -112,6 +112,33 @@ class TemporalEncoder:
         return _encode(params["params"], obs, self.channels)
 
 
+def newest_frame_encoders(params: Params) -> Params:
+    """``params`` with every Eq. (4) kernel started on the newest frame instead of the mean.
+
+    Each ``TemporalEncoder_0`` kernel (shape (..., steps, channels); the twin critics' have a
+    leading 2) drawn by :func:`_mean_kernel_init` as ``1 / steps + noise`` becomes
+    ``one_hot(newest) + noise``, the same noise: the encoder passes the current frame through
+    from the first update, the weighting trained actors end up near (a variant, not the paper:
+    ``NetworkConfig.encoder_init``). Other leaves are returned as they are.
+    """
+
+    def start(tree: Params) -> Params:
+        out = {}
+        for name, value in tree.items():
+            if name == "TemporalEncoder_0":
+                kernel = value["kernel"]
+                n_steps = kernel.shape[-2]
+                newest = jnp.zeros((n_steps, 1), kernel.dtype).at[-1, 0].set(1.0)
+                out[name] = {**value, "kernel": kernel - 1.0 / n_steps + newest}
+            elif isinstance(value, dict):
+                out[name] = start(value)
+            else:
+                out[name] = value
+        return out
+
+    return start(params)
+
+
 def _encoder_init(key: jax.Array, path: tuple[str, ...], channels: int, obs_shape: tuple[int, int]) -> Params:
     n_steps = obs_shape[0]
     return {"kernel": _mean_kernel_init(_param_key(key, path), (n_steps, channels)),

@@ -23,7 +23,7 @@ import numpy as np
 import optax
 
 from sesac.agents.checkpointing import core_checkpoint, core_restore
-from sesac.agents.networks import Actor, ValueNet, gaussian_log_prob, make_actor
+from sesac.agents.networks import Actor, ValueNet, gaussian_log_prob, make_actor, newest_frame_encoders
 from sesac.agents.cool_down import CoolDownAlpha
 from sesac.agents.return_norm import ReturnNormalizer
 from sesac.config import NetworkConfig, PPOConfig
@@ -147,6 +147,8 @@ class PPOLearner:
         key = jax.random.PRNGKey(seed)
         k_a, k_v, self.key = jax.random.split(key, 3)
         params = {"actor": self.nets.actor.init(k_a, tuple(obs_shape)), "value": self.nets.value.init(k_v, tuple(obs_shape))}
+        if agent_cfg.network.encoder_init == "newest":
+            params = newest_frame_encoders(params)
         self.state = PPOState(params, self.nets.opt.init(params))
         self.rng = np.random.default_rng(np.random.SeedSequence([seed, 0x990]))
         # PPO has no cool-down; the hook only counts successes for episodes.csv.

@@ -31,7 +31,7 @@ from sesac.agents.buffers import (
 from sesac.agents import serialization
 from sesac.agents.checkpointing import core_checkpoint, core_restore
 from sesac.agents.cool_down import CoolDownAlpha
-from sesac.agents.networks import Actor, TwinCritic, make_actor, tanh_gaussian_sample
+from sesac.agents.networks import Actor, TwinCritic, make_actor, newest_frame_encoders, tanh_gaussian_sample
 from sesac.agents.relabel import Relabeler, for_mission
 from sesac.agents.reward_scale import RewardScale
 from sesac.config import AgentConfig, NetworkConfig, SACConfig
@@ -108,11 +108,15 @@ def _make_nets(action_dim: int, network: NetworkConfig, actor_lr: float, critic_
     )
 
 
-def init_state(nets: SACNets, key: jax.Array, obs_shape: tuple[int, ...], init_alpha: float = 1.0) -> SACState:
-    """Fresh parameters (targets equal to the critics) and optimizer states."""
+def init_state(nets: SACNets, key: jax.Array, obs_shape: tuple[int, ...], init_alpha: float = 1.0,
+               encoder_init: str = "mean") -> SACState:
+    """Fresh parameters (targets equal to the critics) and optimizer states; ``encoder_init``
+    "newest" starts the Eq. (4) kernels on the newest frame (``NetworkConfig.encoder_init``)."""
     k_actor, k_critic = jax.random.split(key)
     actor_params = nets.actor.init(k_actor, obs_shape)
     critic_params = nets.critic.init(k_critic, obs_shape, nets.actor.action_dim)
+    if encoder_init == "newest":
+        actor_params, critic_params = newest_frame_encoders(actor_params), newest_frame_encoders(critic_params)
     log_alpha = jnp.asarray(math.log(init_alpha), jnp.float32)
     return SACState(
         actor_params=actor_params,
@@ -344,7 +348,8 @@ class SACLearner:
         self.final_goal_successes = 0
         key = jax.random.PRNGKey(seed)
         init_key, self.key = jax.random.split(key)
-        self.state = init_state(self.nets, init_key, tuple(obs_shape), sac_cfg.init_alpha)
+        self.state = init_state(self.nets, init_key, tuple(obs_shape), sac_cfg.init_alpha,
+                                agent_cfg.network.encoder_init)
         self.rng = np.random.default_rng(np.random.SeedSequence([seed, 0x5AC]))
         reward = RewardScale(agent_cfg.reward_scale, agent_cfg.shaping_scale)
         # The judge reads the steps' records under the criterion in force: a relabeling learner
