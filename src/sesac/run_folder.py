@@ -239,6 +239,15 @@ def _flatten(d: dict, prefix: str = "") -> dict[str, Any]:
     return out
 
 
+def config_changes(saved: dict[str, Any], cfg: TrainConfig, ignored: set[str], missing: Any = None) -> dict[str, list]:
+    """Every setting (dotted key, ``agent.sac.tau``) where ``cfg`` differs from the ``saved``
+    config.yaml, as ``[saved value, cfg's value]`` (``missing`` where one side lacks the key),
+    less the keys in ``ignored``."""
+    old, new = _flatten(saved), _flatten(config_dict(cfg))
+    return {k: [old.get(k, missing), new.get(k, missing)] for k in sorted(set(old) | set(new))
+            if k not in ignored and old.get(k) != new.get(k)}
+
+
 def check_config(run_dir: Path, cfg: TrainConfig) -> dict[str, Any]:
     """Raise :class:`ConfigMismatchError` naming every field where ``config.yaml`` differs.
 
@@ -246,14 +255,12 @@ def check_config(run_dir: Path, cfg: TrainConfig) -> dict[str, Any]:
     configuration.
     """
     saved = read_config(run_dir)
-    old, new = _flatten(saved), _flatten(config_dict(cfg))
     ignored = set(IGNORED_CONFIG_KEYS)
-    if isinstance(old.get("episodes"), int) and cfg.episodes > old["episodes"]:
+    if isinstance(saved.get("episodes"), int) and cfg.episodes > saved["episodes"]:
         ignored.add("episodes")
     diffs = [
-        f"{k}: {old.get(k, '<missing>')!r} in config.yaml, {new.get(k, '<missing>')!r} now"
-        for k in sorted(set(old) | set(new))
-        if k not in ignored and old.get(k) != new.get(k)
+        f"{k}: {a!r} in config.yaml, {b!r} now"
+        for k, (a, b) in config_changes(saved, cfg, ignored, missing="<missing>").items()
     ]
     if diffs:
         raise ConfigMismatchError(
@@ -336,10 +343,7 @@ def write_fork(source: Path, run_dir: Path, cfg: TrainConfig, arrays: dict[str, 
     """
     source, run_dir = Path(source), Path(run_dir)
     episode = int(meta["episode"])
-    old, new = _flatten(read_config(source)), _flatten(config_dict(cfg))
-    skip = set(IGNORED_CONFIG_KEYS) | {"episodes", "fork_from"}
-    changed = {k: [old.get(k), new.get(k)] for k in sorted(set(old) | set(new))
-               if k not in skip and old.get(k) != new.get(k)}
+    changed = config_changes(read_config(source), cfg, set(IGNORED_CONFIG_KEYS) | {"episodes", "fork_from"})
     run_dir.mkdir(parents=True, exist_ok=True)
     write_config(run_dir, cfg)
     (run_dir / EPISODES_FILE).write_bytes((source / EPISODES_FILE).read_bytes())

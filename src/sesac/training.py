@@ -204,11 +204,12 @@ def train(
                 f"checkpoint {ckpt_path} does not fit this run ({type(e).__name__}: {e}). Nothing was deleted; "
                 "move the file away to restart the run from its beginning, or use another --out."
             ) from e
-        if forking:
+        if forking:  # (write_fork copies the source's episodes.csv already cut at the checkpoint)
             record = run_folder.write_fork(Path(cfg.fork_from), run_dir, cfg, arrays, meta)
             changed = ", ".join(f"{k} {a!r} -> {b!r}" for k, (a, b) in record["changed"].items()) or "nothing"
             print(f"forked {cfg.fork_from} at episode {start} into {run_dir}; changed: {changed}", file=sys.stderr)
-        run_folder.truncate_episodes(run_dir, start)
+        else:
+            run_folder.truncate_episodes(run_dir, start)
     else:
         run_dir.mkdir(parents=True, exist_ok=True)
         run_folder.write_config(run_dir, cfg)
