@@ -37,6 +37,7 @@ def test_presets_are_one_config_with_parts_switched_on():
         "sesac-plus2": ("sac", True, True, True),
         "sesac-plus3": ("sac", True, True, True),
         "sesac-plus4": ("sac", True, True, True),
+        "sesac-plus5": ("sac", True, True, True),
     }
     assert all(isinstance(preset(m), AgentConfig) for m in METHODS)
     # Ours differs from SeSAC in exactly the two settings DESIGN.md justifies.
@@ -50,7 +51,7 @@ def test_presets_are_one_config_with_parts_switched_on():
     cur = plus.curriculum
     assert dataclasses.replace(plus2, sac=dataclasses.replace(plus2.sac, critic_lr=1e-3), curriculum=cur) == plus
     # ... and, on MTCM only, the streak cone reward, where the command leaves it unset.
-    streak = ("sesac-plus2", "sesac-plus3", "sesac-plus4")
+    streak = ("sesac-plus2", "sesac-plus3", "sesac-plus4", "sesac-plus5")
     assert all(preset_mdp(m, "mtcm") == {"mtcm_cone_reward": "streak"} for m in streak)
     assert all(preset_mdp(m, mission) == {"mtcm_cone_reward": "every"}
                for m in METHODS for mission in ("pam", "mtcm")
@@ -72,6 +73,15 @@ def test_presets_are_one_config_with_parts_switched_on():
     for mission in ("pam", "mtcm"):
         flags = TrainConfig(mission=mission, method="sesac-plus3", actor_average=0.1)
         ours = TrainConfig(mission=mission, method="sesac-plus4")
+        assert flags.agent == ours.agent and flags.env_settings == ours.env_settings
+    # sesac-plus5 is sesac-plus4 with mirrored batches and a ceiling on the Bellman target: the
+    # settings of the results/screen-qmax and results/confirm-qmax runs, made with flags.
+    plus5 = preset("sesac-plus5")
+    assert (plus5.sac.mirror, plus5.sac.q_target_max, plus4.sac.mirror, plus4.sac.q_target_max) == (0.5, 1000.0, 0.0, None)
+    assert dataclasses.replace(plus5, sac=dataclasses.replace(plus5.sac, mirror=0.0, q_target_max=None)) == plus4
+    for mission in ("pam", "mtcm"):
+        flags = TrainConfig(mission=mission, method="sesac-plus4", mirror=0.5, q_target_max=1000)
+        ours = TrainConfig(mission=mission, method="sesac-plus5")
         assert flags.agent == ours.agent and flags.env_settings == ours.env_settings
 
 

@@ -120,6 +120,21 @@ def test_sesac_plus4_round_trips_through_config_yaml_with_its_averaged_actor(tmp
         check_config(cfg.out, TrainConfig(mission="pam", method="sesac-plus3", actor_average=0.1, episodes=3, out=cfg.out))
 
 
+def test_sesac_plus5_round_trips_through_config_yaml_with_its_mirror_and_ceiling(tmp_path):
+    cfg = TrainConfig(mission="mtcm", method="sesac-plus5", episodes=3, out=tmp_path / "run")
+    cfg.out.mkdir()
+    write_config(cfg.out, cfg)
+    saved = yaml.safe_load((cfg.out / "config.yaml").read_text())
+    assert saved["method"] == "sesac-plus5" and saved["mirror"] is None and saved["q_target_max"] is None
+    assert (saved["agent"]["sac"]["mirror"], saved["agent"]["sac"]["q_target_max"]) == (0.5, 1000.0)
+    assert saved["mtcm_cone_reward"] == "streak"
+    assert load_train_config(cfg.out) == cfg and check_config(cfg.out, cfg) == saved
+    # sesac-plus4 with the same two settings by flag learns the same, but is another command.
+    with pytest.raises(ConfigMismatchError, match="method"):
+        check_config(cfg.out, TrainConfig(mission="mtcm", method="sesac-plus4", mirror=0.5, q_target_max=1000,
+                                          episodes=3, out=cfg.out))
+
+
 def test_the_mdp_options_are_recorded_and_the_run_resumes_with_them(tmp_path):
     from sesac.rollout import make_env
 

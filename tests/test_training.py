@@ -71,7 +71,7 @@ class _CrashAt(ToyReachEnv):
      ("sesac-plus2", "episode", {}), ("sesac-plus3", "episode", {}), ("sesac-plus4", "episode", {}), ("sesac-plus", "step", {"mirror": 0.5}),
      ("sesac-plus4", "episode", {"positive_min_size": 20, "alpha_max": 0.5}),
      ("sesac-plus4", "episode", {"q_target_max": 1.0}),
-     ("sesac-plus4", "episode", {"encoder_init": "newest"}),
+     ("sesac-plus4", "episode", {"encoder_init": "newest"}), ("sesac-plus5", "episode", {}),
      ("ppo", "episode", {"ppo_normalize_reward": True})],
 )
 def test_resume_equals_uninterrupted(tmp_path, method, update_schedule, extra):

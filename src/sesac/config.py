@@ -25,13 +25,15 @@ Mission = Literal["pam", "mtcm"]
 EncoderInit = Literal["mean", "newest"]
 MISSIONS: tuple[str, ...] = get_args(Mission)
 """The missions: precision approach (Table 5) and moving-target chase (Table 6)."""
-Method = Literal["ppo", "sac", "sac-p", "sac-pc", "sesac", "sesac-plus", "sesac-plus2", "sesac-plus3", "sesac-plus4"]
+Method = Literal["ppo", "sac", "sac-p", "sac-pc", "sesac", "sesac-plus", "sesac-plus2", "sesac-plus3", "sesac-plus4", "sesac-plus5"]
 METHODS: tuple[str, ...] = get_args(Method)
 """Every preset (the rows of Tables 5 and 6): the paper's five in its order, then ours
 (``sesac-plus``: SeSAC with a working τ and criterion relabeling; ``sesac-plus2``: sesac-plus
 with a slower critic, a windowed level-up and MTCM's streak cone reward; ``sesac-plus3``:
 sesac-plus2 with a replay buffer that keeps the whole run and two gradient steps per environment
-step; ``sesac-plus4``: sesac-plus3 with an averaged actor as the final policy; docs/DESIGN.md lists each deviation with the ablation behind it)."""
+step; ``sesac-plus4``: sesac-plus3 with an averaged actor as the final policy; ``sesac-plus5``:
+sesac-plus4 with mirrored batches and a ceiling on the critics' Bellman target; docs/DESIGN.md
+lists each deviation with the ablation behind it)."""
 PAPER_METHODS: tuple[str, ...] = METHODS[:5]
 """The paper's five methods, with the paper's settings (Tables 3 and 4)."""
 SUCCESS_SCORE = 490.0
@@ -292,6 +294,14 @@ _PRESET_FLAGS: dict[str, dict[str, object]] = {
                         sac=dict(tau=5e-3, relabel=True, critic_lr=3e-4, replay_capacity=600_000, updates_per_step=2,
                                  actor_average=0.1),
                         windows=dict(pam=10, mtcm=20)),
+    # sesac-plus4 and two more (docs/DESIGN.md, "sesac-plus5"): each batch member replaced by its
+    # left-right mirror image with probability 0.5 (results/randomized: both turn directions from
+    # the flights of one), and a ceiling of 1000 on the critics' Bellman target (results/screen-qmax,
+    # results/screen-runaway/forks: the runaway after the first success stopped on every seed tried).
+    "sesac-plus5": dict(algorithm="sac", positive_buffer=True, cool_down_alpha=True, stepwise_curriculum=True,
+                        sac=dict(tau=5e-3, relabel=True, critic_lr=3e-4, replay_capacity=600_000, updates_per_step=2,
+                                 actor_average=0.1, mirror=0.5, q_target_max=1000.0),
+                        windows=dict(pam=10, mtcm=20)),
 }
 
 CURRICULUM_METHODS: tuple[str, ...] = tuple(m for m in METHODS if _PRESET_FLAGS[m].get("stepwise_curriculum"))
@@ -301,6 +311,7 @@ _PRESET_MDP: dict[str, dict[str, object]] = {
     "sesac-plus2": dict(mtcm_cone_reward="streak"),
     "sesac-plus3": dict(mtcm_cone_reward="streak"),
     "sesac-plus4": dict(mtcm_cone_reward="streak"),
+    "sesac-plus5": dict(mtcm_cone_reward="streak"),
 }
 """MDP readings a method chooses where the command leaves them unset (``None``); every other
 method flies the defaults of :data:`MDP_DEFAULTS`."""
@@ -323,7 +334,7 @@ def preset_mdp(name: str, mission: str) -> dict[str, object]:
 
 def preset(name: str) -> AgentConfig:
     """The configuration of a method: the paper's ppo, sac, sac-p, sac-pc, sesac, or our sesac-plus,
-    sesac-plus2, sesac-plus3 and sesac-plus4 (their MDP readings: :func:`preset_mdp`)."""
+    sesac-plus2, sesac-plus3, sesac-plus4 and sesac-plus5 (their MDP readings: :func:`preset_mdp`)."""
     try:
         flags = dict(_PRESET_FLAGS[name])
     except KeyError:
@@ -373,8 +384,9 @@ class TrainConfig:
     method: Method = "sesac"
     """Method preset: the paper's ppo, sac, sac-p, sac-pc, sesac, or ours: sesac-plus (tau 5e-3,
     relabeling), sesac-plus2 (sesac-plus, critic lr 3e-4, windowed level-up, MTCM streak cone reward)
-    sesac-plus3 (sesac-plus2, replay 6e5, two gradient steps per environment step) and sesac-plus4
-    (sesac-plus3, an averaged actor as the final policy)."""
+    sesac-plus3 (sesac-plus2, replay 6e5, two gradient steps per environment step), sesac-plus4
+    (sesac-plus3, an averaged actor as the final policy) and sesac-plus5 (sesac-plus4, mirrored
+    batches, a ceiling of 1000 on the Bellman target)."""
     episodes: int = 3000
     """Episodes to run (the paper: 3000)."""
     seed: int = 0

@@ -35,6 +35,7 @@ METHOD_COLORS = {
     "sesac-plus2": "black",
     "sesac-plus3": "tab:cyan",
     "sesac-plus4": "tab:pink",
+    "sesac-plus5": "tab:olive",
 }
 
 
