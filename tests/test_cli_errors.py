@@ -84,6 +84,9 @@ CASES = [
     (["fly", "--agent-hz", "7"], "--agent-hz", "divisor"),
     (["fly", "--aircraft", "nope"], "--aircraft", "f16"),
     (["fly", "--policy", "smart"], "--policy", "scripted"),
+    (["fly", "--mission", "mtcm", "--fly-on", "10"], "--fly-on", "with --suite"),
+    (["fly", "--suite", "randomized", "--fly-on", "10"], "--fly-on", "--mission mtcm"),
+    (["fly", "--mission", "mtcm", "--suite", "randomized", "--fly-on", "0"], "--fly-on", "positive"),
     (["fly", "--out", FILE], "--out", "is a file"),
     (["fly", "--out", UNWRITABLE], "--out", "writable"),
     # sesac evaluate
@@ -91,6 +94,8 @@ CASES = [
     (["evaluate", DIR, "--seed", "-1"], "--seed", "at least 0"),
     (["evaluate", DIR, "--action-noise", "-0.1"], "--action-noise", "at least 0"),
     (["evaluate", DIR, "--action-noise", "1", "--suite", "randomized"], "--action-noise", "with --suite"),
+    (["evaluate", DIR, "--fly-on", "10"], "--fly-on", "with --suite"),
+    (["evaluate", DIR, "--suite", "randomized", "--fly-on", "-1"], "--fly-on", "positive"),
     (["evaluate", MISSING], "RUN", "config.yaml"),
     (["evaluate"], "RUN", "missing"),
     # sesac compare

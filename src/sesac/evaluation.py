@@ -45,6 +45,11 @@ class EvaluateArgs:
     1: as in training; 0.1: is the flight robust to small perturbations?)."""
     suite: Literal["nominal", "randomized", "wind"] | None = None
     """Fly a held-out suite of starts (sesac.suites; --seed plays no part) instead of the nominal start; the files go to RUN/eval/suite-<name> unless --out."""
+    fly_on: float | None = None
+    """With --suite on an MTCM run: the success (5 cone steps) ends nothing, the policy flies on
+    this many seconds after it, and the output says how many successes the aircraft survived
+    (files in RUN/eval/suite-<name>-flyon<S>s unless --out). A dive through the cone into the
+    ground is a success of the mission; this tells it from a chase."""
     actor: Literal["final", "last", "checkpoint"] = "final"
     """Which actor flies: the final policy (policy.msgpack: with --actor-average the averaged
     actor), the last actor (policy_last.msgpack of an averaging run, else the same
@@ -60,6 +65,9 @@ class EvaluateArgs:
                 "a finite number at least 0")
         require(self.suite is None or self.action_noise == 0.0, "--action-noise", self.action_noise,
                 "0 with --suite (the suites fly the deterministic policy)")
+        require(self.fly_on is None or self.suite is not None, "--fly-on", self.fly_on, "used with --suite")
+        require(self.fly_on is None or (self.fly_on > 0.0 and np.isfinite(self.fly_on)), "--fly-on", self.fly_on,
+                "a positive number of seconds")
 
     def validate(self) -> None:
         """Checks of the run folder and the output folder; ``sesac evaluate`` runs them first."""
@@ -76,7 +84,10 @@ class EvaluateArgs:
                 checkpoint_episode(run)
             except CheckpointError as e:  # a corrupt checkpoint: one line, no traceback
                 raise ValueError(str(e)) from e
-        out = eval_dir(run, self.out, self.suite, self.actor)
+        if self.fly_on is not None:
+            require(load_train_config(run).mission == "mtcm", "--fly-on", self.fly_on,
+                    "used on an MTCM run (PAM's success ends the approach)")
+        out = eval_dir(run, self.out, self.suite, self.actor, fly_on_s=self.fly_on)
         shown = eval_dir(Path("RUN"), None, self.suite, "checkpoint-epN" if self.actor == "checkpoint" else self.actor)
         option = "--out" if self.out is not None else f"--out (default {shown})"
         check_out_dir(out, option)
@@ -93,17 +104,20 @@ class EvaluationExistsError(ValueError):
 
 
 def eval_dir(run_dir: Path, out: str | Path | None, suite: str | None = None, actor: str = "final",
-             episode: int | None = None) -> Path:
+             episode: int | None = None, fly_on_s: float | None = None) -> Path:
     """The folder an evaluation of ``run_dir`` writes to: ``out``, or ``run_dir/eval`` (a suite's:
-    ``run_dir/eval/suite-<name>``; the last actor's: under ``run_dir/eval/last``; the latest
-    checkpoint's: under ``run_dir/eval/checkpoint-ep<its episodes>``, ``episode`` where the
-    caller has read it with the policy, else read from the checkpoint)."""
+    ``run_dir/eval/suite-<name>``, flown on: ``suite-<name>-flyon<S>s``; the last actor's: under
+    ``run_dir/eval/last``; the latest checkpoint's: under ``run_dir/eval/checkpoint-ep<its
+    episodes>``, ``episode`` where the caller has read it with the policy, else read from the
+    checkpoint)."""
+    from sesac.suites import suite_dir
+
     if out is not None:
         return Path(out)
     if actor == "checkpoint":
         actor = f"checkpoint-ep{checkpoint_episode(run_dir) if episode is None else episode}"
     base = Path(run_dir) / EVAL_DIR if actor == "final" else Path(run_dir) / EVAL_DIR / actor
-    return base if suite is None else base / f"suite-{suite}"
+    return base if suite is None else suite_dir(base, suite, fly_on_s)
 
 
 def check_no_evaluation(out_dir: Path, option: str = "--out") -> None:
@@ -240,25 +254,31 @@ def evaluate(
 
 
 def evaluate_suite(run_dir: str | Path, suite: str, episodes: int, out: str | Path | None = None,
-                   actor: str = "final") -> dict[str, Any]:
+                   actor: str = "final", fly_on_s: float | None = None) -> dict[str, Any]:
     """Fly a run's final policy through a held-out suite (:mod:`sesac.suites`) under the final
     goal; write ``results.json``, ``suite.csv`` and ``suite_map.png`` to ``out`` (default
-    ``run_dir/eval/suite-<name>``) and return the results."""
+    ``run_dir/eval/suite-<name>``) and return the results. ``fly_on_s`` (MTCM): fly on that long
+    after each success and count the successes the aircraft survived (:mod:`sesac.suites`)."""
+    import sesac.envs
     from sesac.curriculum import Schedule
-    from sesac.suites import fly_suite, suite_episodes, summarize_suite, write_suite
+    from sesac.suites import fly_on_settings, fly_suite, suite_episodes, summarize_suite, write_suite
 
     run_dir = Path(run_dir)
     cfg = load_train_config(run_dir)
     # The suite gives every episode its start and weather; the run's own distribution plays no part.
-    env = make_env(dataclasses.replace(cfg, starts="nominal", wind="none"))
+    cfg = dataclasses.replace(cfg, starts="nominal", wind="none")
+    if fly_on_s is None:
+        env = make_env(cfg)
+    else:
+        env = sesac.envs.make(cfg.mission, **fly_on_settings(cfg.mission, cfg.env_settings, fly_on_s))
     final = Schedule.for_mission(cfg.mission, cfg.agent.curriculum).levels[-1]
     act, to_env, checkpoint_ep = policy_pilot(run_dir, env, actor_file=actor)
-    outcomes = fly_suite(env, act, suite_episodes(cfg.mission, suite, episodes), final, to_env=to_env)
+    outcomes = fly_suite(env, act, suite_episodes(cfg.mission, suite, episodes), final, to_env=to_env, fly_on_s=fly_on_s)
     summary = {"run_dir": str(run_dir), "mission": cfg.mission, "method": cfg.method, "seed": cfg.seed,
                "trained_on": {"starts": cfg.starts, "wind": cfg.wind}, "suite": suite,
                "actor": actor} | ({"checkpoint_episode": checkpoint_ep} if actor == "checkpoint" else {}) \
-        | summarize_suite(outcomes)
-    out_dir = eval_dir(run_dir, out, suite, actor, episode=checkpoint_ep)
+        | summarize_suite(outcomes, fly_on_s)
+    out_dir = eval_dir(run_dir, out, suite, actor, episode=checkpoint_ep, fly_on_s=fly_on_s)
     summary["files"] = write_suite(outcomes, summary, out_dir, f"{cfg.mission} {cfg.method} seed {cfg.seed}, {suite} suite")
     return summary
 
@@ -268,7 +288,7 @@ def evaluate_cli(args: EvaluateArgs) -> int:
     if args.suite is not None:
         from sesac.suites import print_suite
 
-        r = evaluate_suite(args.run_dir, args.suite, args.episodes, out=args.out, actor=args.actor)
+        r = evaluate_suite(args.run_dir, args.suite, args.episodes, out=args.out, actor=args.actor, fly_on_s=args.fly_on)
         print_suite(r, f"{r['mission']} {r['method']} seed {r['seed']}")
         return 0
     r = evaluate(args.run_dir, args.episodes, args.seed, out=args.out, force=args.force, action_noise=args.action_noise,

@@ -47,19 +47,27 @@ class FlyArgs:
     """JSBSim steps per simulated second."""
     suite: Literal["nominal", "randomized", "wind"] | None = None
     """Fly a held-out suite of starts (sesac.suites; --seed plays no part) under the final goal and write its success map, instead of episodes from the nominal start."""
+    fly_on: float | None = None
+    """With --suite on MTCM: fly on this many seconds after each success and count the successes the aircraft survived (as `sesac evaluate --fly-on`)."""
 
     def __post_init__(self) -> None:
         """Range checks, each a one-line ValueError naming the option (sesac.checks)."""
         require(self.episodes >= 1, "--episodes", self.episodes, "at least 1")
         require(self.seed >= 0, "--seed", self.seed, "at least 0 (NumPy seeds are non-negative)")
         check_rates(self.agent_hz, self.sim_hz)
+        require(self.fly_on is None or self.suite is not None, "--fly-on", self.fly_on, "used with --suite")
+        require(self.fly_on is None or self.mission == "mtcm", "--fly-on", self.fly_on,
+                "used with --mission mtcm (PAM's success ends the approach)")
+        require(self.fly_on is None or (self.fly_on > 0.0 and np.isfinite(self.fly_on)), "--fly-on", self.fly_on,
+                "a positive number of seconds")
 
     @property
     def out_dir(self) -> Path:
         """The output folder: ``--out``, or runs/fly/<mission>-<policy>[-<suite>]."""
         if self.out is not None:
             return Path(self.out)
-        return Path("runs") / "fly" / "-".join([self.mission, self.policy] + ([self.suite] if self.suite else []))
+        suite = [self.suite + ("" if self.fly_on is None else f"-flyon{self.fly_on:g}s")] if self.suite else []
+        return Path("runs") / "fly" / "-".join([self.mission, self.policy] + suite)
 
     def validate(self) -> None:
         """Checks that need the file system or the JSBSim data; ``sesac fly`` runs them first."""
@@ -74,7 +82,12 @@ def fly(args: FlyArgs) -> int:
     from sesac.viz.acmi import write_acmi
     from sesac.viz.trajectory import plot_trajectory
 
-    env = sesac.envs.make(args.mission, aircraft=args.aircraft, agent_hz=args.agent_hz, sim_hz=args.sim_hz)
+    settings = dict(aircraft=args.aircraft, agent_hz=args.agent_hz, sim_hz=args.sim_hz)
+    if args.fly_on is not None:
+        from sesac.suites import fly_on_settings
+
+        settings = fly_on_settings(args.mission, settings, args.fly_on)
+    env = sesac.envs.make(args.mission, **settings)
     pilot = make_pilot(args.mission, args.policy, seed=args.seed)
     out = args.out_dir
     out.mkdir(parents=True, exist_ok=True)
@@ -123,8 +136,9 @@ def fly(args: FlyArgs) -> int:
 def _fly_suite(args: FlyArgs, env, act, on_reset, criterion, out: Path) -> int:
     from sesac.suites import fly_suite, print_suite, suite_episodes, summarize_suite, write_suite
 
-    outcomes = fly_suite(env, act, suite_episodes(args.mission, args.suite, args.episodes), criterion, on_reset=on_reset)
-    summary = {"mission": args.mission, "policy": args.policy, "suite": args.suite} | summarize_suite(outcomes)
+    outcomes = fly_suite(env, act, suite_episodes(args.mission, args.suite, args.episodes), criterion, on_reset=on_reset,
+                         fly_on_s=args.fly_on)
+    summary = {"mission": args.mission, "policy": args.policy, "suite": args.suite} | summarize_suite(outcomes, args.fly_on)
     summary["files"] = write_suite(outcomes, summary, out, f"{args.mission} {args.policy} pilot, {args.suite} suite")
     print_suite(summary, f"{args.mission} {args.policy} pilot")
     env.close()

@@ -12,6 +12,12 @@ back on every call and every policy, learned or scripted, meets the same ones.
 the scripted pilot), :func:`summarize_suite` gives the success rate with its 95 % Wilson
 interval, the failure breakdown and the mean time to success, and :func:`plot_suite_map` draws
 the outcome over heading offset and distance.
+
+*Flying on* (``--fly-on S``, MTCM): the mission's success, 5 steps in the chase cone, ends the
+episode, so a policy that dives through the cone and strikes the ground a second later counts as
+flying the chase. With ``fly_on_s`` the success ends nothing (:func:`fly_on_settings`), the episode
+goes on for S more seconds (:class:`FlyOn`), and each success records how long the aircraft flew
+on after it without failing: the *survived* successes are those that reach the S seconds.
 """
 
 from __future__ import annotations
@@ -25,6 +31,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, Callable
 
+import gymnasium as gym
 import numpy as np
 
 from sesac.rollout import Act, rollout
@@ -74,23 +81,99 @@ class SuiteOutcome:
     score: float
     steps: int
     time_s: float
+    """time_s: when the episode ended; with a fly-on, the success's time (what the suite's time to success averages)."""
+    flown_on_s: float | None = None
+    """With a fly-on: the seconds flown after the success before the episode ended (the fly-on's
+    S for a survived success); None without a success or without a fly-on."""
+
+    @property
+    def survived(self) -> bool:
+        """A success that the aircraft flew on from for the whole fly-on without failing."""
+        return self.is_success and self.flown_on_s is not None and self.failure == ""
+
+
+def fly_on_settings(mission: str, settings: dict[str, Any], fly_on_s: float) -> dict[str, Any]:
+    """``settings`` (keywords of :func:`sesac.envs.make`) for flying on ``fly_on_s`` seconds after
+    the success: MTCM's success ends nothing (its cone reward then must be ``every``) and the time
+    limit grows by ``fly_on_s``, so that a success at the last moment gets its full fly-on."""
+    import sesac.envs
+
+    if mission != "mtcm":
+        raise ValueError(f"flying on after the success is for MTCM (PAM's success ends the approach), got {mission!r}")
+    if not (fly_on_s > 0.0 and math.isfinite(fly_on_s)):
+        raise ValueError(f"fly_on_s must be a positive number of seconds, got {fly_on_s!r}")
+    limit = settings.get("max_time_s") or sesac.envs.default_config(mission).max_time_s
+    return dict(settings) | {"success_ends": False, "cone_reward": "every", "max_time_s": limit + fly_on_s}
+
+
+class FlyOn(gym.Wrapper):
+    """End an episode ``seconds`` after its success (a truncation; ``info["is_success"]`` True,
+    ``info["failure"]`` ""), for an env made with :func:`fly_on_settings`, whose success does not
+    end the episode and whose time limit is the mission's + ``seconds``. An episode without a
+    success by the mission's own limit ends there, a time-out as without the fly-on.
+    ``flown_on_s``: seconds flown since the success (None before it)."""
+
+    def __init__(self, env: gym.Env, seconds: float) -> None:
+        super().__init__(env)
+        config = env.unwrapped.config
+        if getattr(config, "success_ends", True):
+            raise ValueError("FlyOn needs an env whose success does not end the episode (fly_on_settings)")
+        self._steps_after = int(round(seconds * config.agent_hz))
+        self._limit_steps = config.max_steps - self._steps_after  # the mission's own time limit
+        self._success_step: int | None = None
+        self._steps = 0
+
+    @property
+    def flown_on_s(self) -> float | None:
+        if self._success_step is None:
+            return None
+        return (self._steps - self._success_step) / self.env.unwrapped.config.agent_hz
+
+    def reset(self, **kwargs):
+        self._success_step, self._steps = None, 0
+        return self.env.reset(**kwargs)
+
+    def step(self, action):
+        obs, reward, terminated, truncated, info = self.env.step(action)
+        self._steps += 1
+        if self._success_step is None and self.env.unwrapped.succeeded:
+            self._success_step = self._steps
+            info["success_time_s"] = float(info["sim_time_s"])
+        if not (terminated or truncated):
+            if self._success_step is not None and self._steps - self._success_step >= self._steps_after:
+                truncated = True
+                info["is_success"], info["failure"] = True, ""
+            elif self._success_step is None and self._steps >= self._limit_steps:
+                truncated = True
+                info["is_success"], info["failure"] = False, "timeout"
+        return obs, reward, terminated, truncated, info
 
 
 def fly_suite(env, act: Act, episodes: list[SuiteEpisode], criterion, *,
               to_env: Callable[[np.ndarray], np.ndarray] | None = None,
-              on_reset: Callable[[], None] | None = None) -> list[SuiteOutcome]:
+              on_reset: Callable[[], None] | None = None, fly_on_s: float | None = None) -> list[SuiteOutcome]:
     """Fly ``act(obs, info) -> action`` through the suite's starts under ``criterion``.
 
     ``to_env`` maps the action onto the env's box (see :func:`sesac.rollout.rollout`);
     ``on_reset`` runs before each episode (a pilot that keeps state forgets it there).
+    ``fly_on_s``: fly on that long after each success (``env`` made with :func:`fly_on_settings`).
     """
+    if fly_on_s is not None:
+        env = FlyOn(env, fly_on_s)
     outcomes = []
     for ep in episodes:
         if on_reset is not None:
             on_reset()
-        flown = rollout(env, act, seed=ep.seed, options={"start": ep.start, "criterion": criterion}, to_env=to_env)
-        outcomes.append(SuiteOutcome(ep, flown.is_success, flown.failure, flown.score, flown.steps,
-                                     float(flown.info["sim_time_s"])))
+        success_time = []
+        flown = rollout(env, act, seed=ep.seed, options={"start": ep.start, "criterion": criterion}, to_env=to_env,
+                        on_step=lambda *step: success_time.append(step[-1]["success_time_s"])
+                        if "success_time_s" in step[-1] else None)
+        time_s = float(flown.info["sim_time_s"])
+        flown_on = None
+        if fly_on_s is not None and flown.is_success:
+            flown_on = env.flown_on_s
+            time_s = success_time[0]
+        outcomes.append(SuiteOutcome(ep, flown.is_success, flown.failure, flown.score, flown.steps, time_s, flown_on))
     return outcomes
 
 
@@ -107,8 +190,9 @@ def wilson_interval(successes: int, n: int, z: float = 1.959964) -> tuple[float,
     return (max(0.0, center - half), min(1.0, center + half))
 
 
-def summarize_suite(outcomes: list[SuiteOutcome]) -> dict[str, Any]:
-    """Success rate with its 95 % Wilson interval, failure counts, mean time to success [s]."""
+def summarize_suite(outcomes: list[SuiteOutcome], fly_on_s: float | None = None) -> dict[str, Any]:
+    """Success rate with its 95 % Wilson interval, failure counts, mean time to success [s]; with
+    ``fly_on_s``, how many successes the aircraft survived (:func:`_fly_on_summary`)."""
     n = len(outcomes)
     k = sum(o.is_success for o in outcomes)
     low, high = wilson_interval(k, n)
@@ -121,6 +205,23 @@ def summarize_suite(outcomes: list[SuiteOutcome]) -> dict[str, Any]:
         "failures": dict(sorted(Counter(o.failure for o in outcomes if not o.is_success).items())),
         "mean_time_to_success_s": float(np.mean(times)) if times else None,
         "mean_score": float(np.mean([o.score for o in outcomes])),
+    } | (_fly_on_summary(outcomes, fly_on_s) if fly_on_s is not None else {})
+
+
+def _fly_on_summary(outcomes: list[SuiteOutcome], fly_on_s: float) -> dict[str, Any]:
+    """How the successes ended when flown on: survived (the whole fly-on) or the failure."""
+    n = len(outcomes)
+    successes = [o for o in outcomes if o.is_success]
+    k = sum(o.survived for o in successes)
+    low, high = wilson_interval(k, n)
+    died = [o.flown_on_s for o in successes if not o.survived]
+    return {
+        "fly_on_s": fly_on_s,
+        "survived": int(k),
+        "survived_rate": k / n,
+        "survived_rate_ci95": [low, high],
+        "after_success": dict(sorted(Counter("survived" if o.survived else o.failure for o in successes).items())),
+        "median_s_to_failure_after_success": float(np.median(died)) if died else None,
     }
 
 
@@ -128,12 +229,15 @@ def write_suite(outcomes: list[SuiteOutcome], summary: dict[str, Any], out_dir: 
     """Write ``suite.csv`` (one row per episode: its start and outcome), ``results.json`` and the map."""
     out_dir.mkdir(parents=True, exist_ok=True)
     start_names = [f.name for f in dataclasses.fields(outcomes[0].episode.start)]
+    fly_on = "fly_on_s" in summary
     with open(out_dir / "suite.csv", "w", newline="") as f:
         w = csv.writer(f)
-        w.writerow(["index", "seed", *start_names, "is_success", "failure", "score", "steps", "time_s"])
+        w.writerow(["index", "seed", *start_names, "is_success", "failure", "score", "steps", "time_s"]
+                   + (["flown_on_s", "survived"] if fly_on else []))
         for o in outcomes:
             start = [getattr(o.episode.start, name) for name in start_names]
-            w.writerow([o.episode.index, o.episode.seed, *start, int(o.is_success), o.failure, o.score, o.steps, o.time_s])
+            w.writerow([o.episode.index, o.episode.seed, *start, int(o.is_success), o.failure, o.score, o.steps, o.time_s]
+                       + (["" if o.flown_on_s is None else o.flown_on_s, int(o.survived)] if fly_on else []))
     files = {"csv": str(out_dir / "suite.csv"), "map": str(plot_suite_map(outcomes, summary, out_dir / "suite_map.png", title)),
              "results": str(out_dir / "results.json")}
     (out_dir / "results.json").write_text(json.dumps(summary | {"files": files}, indent=2) + "\n")
@@ -174,9 +278,10 @@ def plot_suite_map(outcomes: list[SuiteOutcome], summary: dict[str, Any], path: 
     return path
 
 
-def suite_dir(base: Path, suite: str) -> Path:
-    """Where a suite's files go under an evaluation folder: ``base/suite-<name>``."""
-    return Path(base) / f"suite-{suite}"
+def suite_dir(base: Path, suite: str, fly_on_s: float | None = None) -> Path:
+    """Where a suite's files go under an evaluation folder: ``base/suite-<name>``, or
+    ``base/suite-<name>-flyon<S>s`` when flown on."""
+    return Path(base) / (f"suite-{suite}" + ("" if fly_on_s is None else f"-flyon{fly_on_s:g}s"))
 
 
 def print_suite(summary: dict[str, Any], label: str) -> None:
@@ -187,5 +292,12 @@ def print_suite(summary: dict[str, Any], label: str) -> None:
     print(f"{label}, {summary['suite']} suite: {summary['successes']}/{summary['episodes']} successes "
           f"({summary['success_rate']:.1%}, 95% CI {low:.1%}-{high:.1%}); failures: {failures}; "
           f"mean time to success {'-' if t is None else f'{t:.1f} s'}")
+    if "fly_on_s" in summary:
+        low, high = summary["survived_rate_ci95"]
+        ended = ", ".join(f"{k} {v}" for k, v in summary["after_success"].items()) or "no success"
+        m = summary["median_s_to_failure_after_success"]
+        print(f"  flown on {summary['fly_on_s']:g} s after the success: {summary['survived']}/{summary['episodes']} survived "
+              f"({summary['survived_rate']:.1%}, 95% CI {low:.1%}-{high:.1%}); the successes ended: {ended}"
+              + ("" if m is None else f"; a failure came a median {m:.1f} s after the success"))
     for name, path in summary["files"].items():
         print(f"  {name}: {path}")

@@ -94,6 +94,12 @@ class FlightEnv(gym.Env):
         self._criterion = criterion
 
     @property
+    def succeeded(self) -> bool:
+        """Whether the current episode has had its success (with MTCM's ``success_ends=False``
+        it goes on after it; :class:`sesac.suites.FlyOn` reads this)."""
+        return self._succeeded
+
+    @property
     def start(self) -> Start:
         """The start of the current episode (the nominal one before the first reset)."""
         return self._start
