@@ -120,6 +120,9 @@ def test_fly_on_ends_the_episode_its_seconds_after_the_success_or_at_the_failure
     assert (o.is_success, o.failure, o.steps, o.flown_on_s) == (False, "timeout", 90, None)  # no success by 90: a time-out
     (o,) = fly_suite(_fake_env(success_at=89, fail_at=None), act, eps, None, fly_on_s=2.0)
     assert (o.is_success, o.steps, o.flown_on_s) == (True, 99, 2.0)  # a success at the last moment gets its 2 s
+    # Without a fly-on, an env whose success goes on still times the success, not the episode's end.
+    (o,) = fly_suite(_fake_env(success_at=30, fail_at=33), act, eps, None)
+    assert (o.is_success, o.failure, o.steps, o.time_s, o.flown_on_s) == (True, "ground", 33, 6.0, None)
     env = _fake_env(None, None)
     env.config = type(env.config)(success_ends=True, agent_hz=5, max_steps=100)
     with pytest.raises(ValueError, match="does not end the episode"):

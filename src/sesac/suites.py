@@ -81,7 +81,8 @@ class SuiteOutcome:
     score: float
     steps: int
     time_s: float
-    """time_s: when the episode ended; with a fly-on, the success's time (what the suite's time to success averages)."""
+    """When the success came (what the suite's time to success averages; with MTCM's
+    ``success_ends=False`` or a fly-on the episode goes on after it), else when the episode ended."""
     flown_on_s: float | None = None
     """With a fly-on: the seconds flown after the success before the episode ended (the fly-on's
     S for a survived success); None without a success or without a fly-on."""
@@ -138,7 +139,6 @@ class FlyOn(gym.Wrapper):
         self._steps += 1
         if self._success_step is None and self.env.unwrapped.succeeded:
             self._success_step = self._steps
-            info["success_time_s"] = float(info["sim_time_s"])
         if not (terminated or truncated):
             if self._success_step is not None and self._steps - self._success_step >= self._steps_after:
                 truncated = True
@@ -164,15 +164,16 @@ def fly_suite(env, act: Act, episodes: list[SuiteEpisode], criterion, *,
     for ep in episodes:
         if on_reset is not None:
             on_reset()
-        success_time = []
+        success_time: list[float] = []
+
+        def on_step(*step) -> None:  # the time of the success, which need not end the episode
+            if not success_time and getattr(env.unwrapped, "succeeded", False):
+                success_time.append(float(step[-1]["sim_time_s"]))
+
         flown = rollout(env, act, seed=ep.seed, options={"start": ep.start, "criterion": criterion}, to_env=to_env,
-                        on_step=lambda *step: success_time.append(step[-1]["success_time_s"])
-                        if "success_time_s" in step[-1] else None)
-        time_s = float(flown.info["sim_time_s"])
-        flown_on = None
-        if fly_on_s is not None and flown.is_success:
-            flown_on = env.flown_on_s
-            time_s = success_time[0]
+                        on_step=on_step)
+        time_s = success_time[0] if flown.is_success and success_time else float(flown.info["sim_time_s"])
+        flown_on = env.flown_on_s if fly_on_s is not None and flown.is_success else None
         outcomes.append(SuiteOutcome(ep, flown.is_success, flown.failure, flown.score, flown.steps, time_s, flown_on))
     return outcomes
 
