@@ -37,6 +37,14 @@ def check_rates(agent_hz: int, sim_hz: int) -> None:
     require(agent_hz in divisors, "--agent-hz", agent_hz, f"a divisor of --sim-hz {sim_hz} ({shown})")
 
 
+def check_fly_on(fly_on: float | None, suite: str | None) -> None:
+    """``--fly-on`` (``sesac evaluate`` and ``sesac fly``): only with ``--suite``, and a positive,
+    finite number of seconds. Whether the mission is MTCM is each command's own check."""
+    if fly_on is not None:
+        require(suite is not None, "--fly-on", fly_on, "used with --suite")
+        require(fly_on > 0.0 and finite(fly_on), "--fly-on", fly_on, "a positive number of seconds")
+
+
 def check_aircraft(name: str, option: str = "--aircraft") -> None:
     """The aircraft must be one of the JSBSim data (``<root>/aircraft/<name>/<name>.xml``)."""
     from sesac.sim.simulation import available_aircraft  # imports jsbsim: only when checked

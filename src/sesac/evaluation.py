@@ -18,7 +18,7 @@ from typing import Annotated, Any, Literal
 import numpy as np
 import tyro
 
-from sesac.checks import check_out_dir, require
+from sesac.checks import check_fly_on, check_out_dir, require
 from sesac.rollout import episode_seed, make_env, rollout
 from sesac.run_folder import (
     CHECKPOINT_FILE, CONFIG_FILE, EVAL_DIR, POLICY_FILE, CheckpointError, checkpoint_episode, load_train_config,
@@ -65,9 +65,7 @@ class EvaluateArgs:
                 "a finite number at least 0")
         require(self.suite is None or self.action_noise == 0.0, "--action-noise", self.action_noise,
                 "0 with --suite (the suites fly the deterministic policy)")
-        require(self.fly_on is None or self.suite is not None, "--fly-on", self.fly_on, "used with --suite")
-        require(self.fly_on is None or (self.fly_on > 0.0 and np.isfinite(self.fly_on)), "--fly-on", self.fly_on,
-                "a positive number of seconds")
+        check_fly_on(self.fly_on, self.suite)
 
     def validate(self) -> None:
         """Checks of the run folder and the output folder; ``sesac evaluate`` runs them first."""

@@ -9,7 +9,7 @@ from typing import Literal
 
 import numpy as np
 
-from sesac.checks import check_aircraft, check_out_dir, check_rates, require
+from sesac.checks import check_aircraft, check_fly_on, check_out_dir, check_rates, require
 from sesac.rollout import Episode, rollout
 from sesac.viz.trajectory import Trajectory
 
@@ -55,11 +55,9 @@ class FlyArgs:
         require(self.episodes >= 1, "--episodes", self.episodes, "at least 1")
         require(self.seed >= 0, "--seed", self.seed, "at least 0 (NumPy seeds are non-negative)")
         check_rates(self.agent_hz, self.sim_hz)
-        require(self.fly_on is None or self.suite is not None, "--fly-on", self.fly_on, "used with --suite")
+        check_fly_on(self.fly_on, self.suite)
         require(self.fly_on is None or self.mission == "mtcm", "--fly-on", self.fly_on,
                 "used with --mission mtcm (PAM's success ends the approach)")
-        require(self.fly_on is None or (self.fly_on > 0.0 and np.isfinite(self.fly_on)), "--fly-on", self.fly_on,
-                "a positive number of seconds")
 
     @property
     def out_dir(self) -> Path:
