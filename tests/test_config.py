@@ -38,6 +38,7 @@ def test_presets_are_one_config_with_parts_switched_on():
         "sesac-plus3": ("sac", True, True, True),
         "sesac-plus4": ("sac", True, True, True),
         "sesac-plus5": ("sac", True, True, True),
+        "sesac-plus6": ("sac", True, True, True),
     }
     assert all(isinstance(preset(m), AgentConfig) for m in METHODS)
     # Ours differs from SeSAC in exactly the two settings DESIGN.md justifies.
@@ -55,7 +56,7 @@ def test_presets_are_one_config_with_parts_switched_on():
     assert all(preset_mdp(m, "mtcm") == {"mtcm_cone_reward": "streak"} for m in streak)
     assert all(preset_mdp(m, mission) == {"mtcm_cone_reward": "every"}
                for m in METHODS for mission in ("pam", "mtcm")
-               if not (m in streak and mission == "mtcm"))
+               if not ((m in streak or m == "sesac-plus6") and mission == "mtcm"))
     # sesac-plus3 is sesac-plus2 with the whole-run replay and two gradient steps per step: the
     # settings of the results/screen-utd runs, made with flags.
     plus3 = preset("sesac-plus3")
@@ -83,6 +84,16 @@ def test_presets_are_one_config_with_parts_switched_on():
         flags = TrainConfig(mission=mission, method="sesac-plus4", mirror=0.5, q_target_max=1000)
         ours = TrainConfig(mission=mission, method="sesac-plus5")
         assert flags.agent == ours.agent and flags.env_settings == ours.env_settings
+    # sesac-plus6 is sesac-plus4 on PAM, and on MTCM the settings of the results/screen-conehold
+    # runs, made with flags on sesac-plus4.
+    assert preset("sesac-plus6") == plus4
+    flags, ours = TrainConfig(mission="pam", method="sesac-plus4"), TrainConfig(mission="pam", method="sesac-plus6")
+    assert flags.agent == ours.agent and flags.env_settings == ours.env_settings
+    flags = TrainConfig(mission="mtcm", method="sesac-plus4", mirror=0.5, q_target_max=12000, mtcm_success_ends=False,
+                        mtcm_cone_reward="every", max_time_s=120)
+    ours = TrainConfig(mission="mtcm", method="sesac-plus6")
+    assert flags.agent == ours.agent and flags.env_settings == ours.env_settings
+    assert (ours.agent.sac.mirror, ours.agent.sac.q_target_max, ours.env_settings["success_ends"]) == (0.5, 12000.0, False)
 
 
 def test_a_method_chooses_its_mdp_reading_where_the_command_leaves_it_unset():
@@ -93,6 +104,22 @@ def test_a_method_chooses_its_mdp_reading_where_the_command_leaves_it_unset():
     cfg = tyro.cli(TrainConfig, args=["--mission", "mtcm", "--method", "sesac-plus2"])
     assert cfg.env_settings["cone_reward"] == "streak"
     assert dataclasses.replace(cfg, seed=3).mtcm_cone_reward == "streak"
+
+
+def test_sesac_plus6_sets_its_mtcm_settings_where_the_command_leaves_them_unset():
+    cfg = tyro.cli(TrainConfig, args=["--mission", "mtcm", "--method", "sesac-plus6"])
+    assert (cfg.mtcm_success_ends, cfg.mtcm_cone_reward, cfg.max_time_s, cfg.mirror, cfg.q_target_max) == (
+        False, "every", 120.0, 0.5, 12000.0)
+    given = tyro.cli(TrainConfig, args=["--mission", "mtcm", "--method", "sesac-plus6", "--max-time-s", "180",
+                                        "--mirror", "0", "--q-target-max", "1000"])
+    assert (given.max_time_s, given.agent.sac.mirror, given.agent.sac.q_target_max) == (180.0, 0.0, 1000.0)
+    assert dataclasses.replace(cfg, seed=3).env_settings == cfg.env_settings
+    # A streak needs a success that ends the episode: the conflict is named, not flown.
+    with pytest.raises(ValueError, match="--mtcm-cone-reward"):
+        TrainConfig(mission="mtcm", method="sesac-plus6", mtcm_cone_reward="streak")
+    # On PAM it sets nothing: sesac-plus4's learner, the mission's own limit.
+    pam = TrainConfig(mission="pam", method="sesac-plus6")
+    assert (pam.mtcm_success_ends, pam.max_time_s, pam.mirror, pam.q_target_max) == (True, None, None, None)
 
 
 def test_unknown_preset_is_a_clear_error():

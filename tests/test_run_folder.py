@@ -135,6 +135,27 @@ def test_sesac_plus5_round_trips_through_config_yaml_with_its_mirror_and_ceiling
                                           episodes=3, out=cfg.out))
 
 
+def test_sesac_plus6_round_trips_through_config_yaml_with_its_mtcm_settings(tmp_path):
+    from sesac.rollout import make_env
+
+    cfg = TrainConfig(mission="mtcm", method="sesac-plus6", episodes=3, out=tmp_path / "run")
+    cfg.out.mkdir()
+    write_config(cfg.out, cfg)
+    saved = yaml.safe_load((cfg.out / "config.yaml").read_text())
+    # What it set on MTCM is recorded as flown, like a command's own values.
+    assert (saved["method"], saved["mirror"], saved["q_target_max"], saved["max_time_s"]) == ("sesac-plus6", 0.5, 12000.0, 120.0)
+    assert (saved["mtcm_success_ends"], saved["mtcm_cone_reward"]) == (False, "every")
+    loaded = load_train_config(cfg.out)
+    assert loaded == cfg and check_config(cfg.out, cfg) == saved
+    config = make_env(loaded).unwrapped.config  # what `sesac evaluate` flies its policy in
+    assert (config.success_ends, config.cone_reward, config.max_time_s) == (False, "every", 120.0)
+    # sesac-plus4 with the same settings by flag learns the same, but is another command.
+    with pytest.raises(ConfigMismatchError, match="method"):
+        check_config(cfg.out, TrainConfig(mission="mtcm", method="sesac-plus4", mirror=0.5, q_target_max=12000,
+                                          mtcm_success_ends=False, mtcm_cone_reward="every", max_time_s=120, episodes=3,
+                                          out=cfg.out))
+
+
 def test_the_mdp_options_are_recorded_and_the_run_resumes_with_them(tmp_path):
     from sesac.rollout import make_env
 

@@ -25,15 +25,16 @@ Mission = Literal["pam", "mtcm"]
 EncoderInit = Literal["mean", "newest"]
 MISSIONS: tuple[str, ...] = get_args(Mission)
 """The missions: precision approach (Table 5) and moving-target chase (Table 6)."""
-Method = Literal["ppo", "sac", "sac-p", "sac-pc", "sesac", "sesac-plus", "sesac-plus2", "sesac-plus3", "sesac-plus4", "sesac-plus5"]
+Method = Literal["ppo", "sac", "sac-p", "sac-pc", "sesac", "sesac-plus", "sesac-plus2", "sesac-plus3", "sesac-plus4", "sesac-plus5", "sesac-plus6"]
 METHODS: tuple[str, ...] = get_args(Method)
 """Every preset (the rows of Tables 5 and 6): the paper's five in its order, then ours
 (``sesac-plus``: SeSAC with a working τ and criterion relabeling; ``sesac-plus2``: sesac-plus
 with a slower critic, a windowed level-up and MTCM's streak cone reward; ``sesac-plus3``:
 sesac-plus2 with a replay buffer that keeps the whole run and two gradient steps per environment
 step; ``sesac-plus4``: sesac-plus3 with an averaged actor as the final policy; ``sesac-plus5``:
-sesac-plus4 with mirrored batches and a ceiling on the critics' Bellman target; docs/DESIGN.md
-lists each deviation with the ablation behind it)."""
+sesac-plus4 with mirrored batches and a ceiling on the critics' Bellman target; ``sesac-plus6``:
+sesac-plus4 on PAM, and on MTCM sesac-plus5 with a success that ends nothing; docs/DESIGN.md lists
+each deviation with the ablation behind it)."""
 PAPER_METHODS: tuple[str, ...] = METHODS[:5]
 """The paper's five methods, with the paper's settings (Tables 3 and 4)."""
 SUCCESS_SCORE = 490.0
@@ -302,6 +303,13 @@ _PRESET_FLAGS: dict[str, dict[str, object]] = {
                         sac=dict(tau=5e-3, relabel=True, critic_lr=3e-4, replay_capacity=600_000, updates_per_step=2,
                                  actor_average=0.1, mirror=0.5, q_target_max=1000.0),
                         windows=dict(pam=10, mtcm=20)),
+    # sesac-plus4's learner; on MTCM (in _PRESET_MDP) sesac-plus5's mirror, a success that ends
+    # nothing, every cone step paid, a 120 s limit and a ceiling that room to hold needs
+    # (docs/DESIGN.md, "sesac-plus6"; results/screen-conehold).
+    "sesac-plus6": dict(algorithm="sac", positive_buffer=True, cool_down_alpha=True, stepwise_curriculum=True,
+                        sac=dict(tau=5e-3, relabel=True, critic_lr=3e-4, replay_capacity=600_000, updates_per_step=2,
+                                 actor_average=0.1),
+                        windows=dict(pam=10, mtcm=20)),
 }
 
 CURRICULUM_METHODS: tuple[str, ...] = tuple(m for m in METHODS if _PRESET_FLAGS[m].get("stepwise_curriculum"))
@@ -312,9 +320,13 @@ _PRESET_MDP: dict[str, dict[str, object]] = {
     "sesac-plus3": dict(mtcm_cone_reward="streak"),
     "sesac-plus4": dict(mtcm_cone_reward="streak"),
     "sesac-plus5": dict(mtcm_cone_reward="streak"),
+    "sesac-plus6": dict(mtcm_cone_reward="every", mtcm_success_ends=False, max_time_s=120.0,
+                        mirror=0.5, q_target_max=12_000.0),
 }
-"""MDP readings a method chooses where the command leaves them unset (``None``); every other
-method flies the defaults of :data:`MDP_DEFAULTS`."""
+"""What a method sets on MTCM (its MDP readings, and settings of its learner that only MTCM
+needs) where the command leaves them at their defaults; every other method flies
+:data:`MDP_DEFAULTS`. ``sesac-plus6``'s MTCM success always ends nothing (``--mtcm-success-ends``
+cannot turn it back on: that is ``sesac-plus5``)."""
 
 MDP_DEFAULTS: dict[str, object] = dict(mtcm_cone_reward="every")
 """The MDP readings a method may choose, with the value every paper preset flies (the paper's)."""
@@ -332,9 +344,15 @@ def preset_mdp(name: str, mission: str) -> dict[str, object]:
     return MDP_DEFAULTS | chosen
 
 
+_FIELD_DEFAULTS = dict(mtcm_success_ends=True)
+"""The readings of :data:`_PRESET_MDP` whose unset value is not None: a method sets them where the
+command leaves them at this value."""
+
+
 def preset(name: str) -> AgentConfig:
     """The configuration of a method: the paper's ppo, sac, sac-p, sac-pc, sesac, or our sesac-plus,
-    sesac-plus2, sesac-plus3, sesac-plus4 and sesac-plus5 (their MDP readings: :func:`preset_mdp`)."""
+    sesac-plus2, sesac-plus3, sesac-plus4, sesac-plus5 and sesac-plus6 (their MDP readings, and what
+sesac-plus6 sets on MTCM only: :func:`preset_mdp`)."""
     try:
         flags = dict(_PRESET_FLAGS[name])
     except KeyError:
@@ -385,8 +403,9 @@ class TrainConfig:
     """Method preset: the paper's ppo, sac, sac-p, sac-pc, sesac, or ours: sesac-plus (tau 5e-3,
     relabeling), sesac-plus2 (sesac-plus, critic lr 3e-4, windowed level-up, MTCM streak cone reward)
     sesac-plus3 (sesac-plus2, replay 6e5, two gradient steps per environment step), sesac-plus4
-    (sesac-plus3, an averaged actor as the final policy) and sesac-plus5 (sesac-plus4, mirrored
-    batches, a ceiling of 1000 on the Bellman target)."""
+    (sesac-plus3, an averaged actor as the final policy), sesac-plus5 (sesac-plus4, mirrored
+    batches, a ceiling of 1000 on the Bellman target) and sesac-plus6 (sesac-plus4; on MTCM mirrored
+    batches, a success that ends nothing, every cone step paid, 120 s, a ceiling of 12000)."""
     episodes: int = 3000
     """Episodes to run (the paper: 3000)."""
     seed: int = 0
@@ -433,14 +452,15 @@ class TrainConfig:
     of the horizontal projections (2d; a reading; MTCM only)."""
     mtcm_success_ends: bool = True
     """MTCM's success (5 cone steps in a row) ends the episode (ours); off, the episode goes on to
-    the time limit or a failure, every cone step still paying +100 (a reading; MTCM only)."""
+    the time limit or a failure, every cone step still paying +100 (a reading; MTCM only;
+    sesac-plus6 flies it off)."""
     mtcm_cone_reward: ConeReward | None = None
     """MTCM's cone reward: every, +100 on every cone step (the paper's), or streak, a step that
     breaks a streak short of success takes its +100s back, so only a completed streak pays (a
     variant against farming the cone; MTCM only, with --mtcm-success-ends). None: the method's
     (sesac-plus2 and sesac-plus3: streak; the others: every); config.yaml records the value flown."""
     max_time_s: float | None = None
-    """Time limit of an episode [s]; None: the mission's (PAM 120, MTCM 180)."""
+    """Time limit of an episode [s]; None: the mission's (PAM 120, MTCM 180; sesac-plus6 on MTCM: 120)."""
     # Method-specific overrides; None keeps the preset's value.
     positive_ratio: float | None = None
     """Override: share of a batch from the positive buffer."""
@@ -570,7 +590,7 @@ class TrainConfig:
         """Range checks of every option, each a one-line ValueError naming the option (sesac.checks)."""
         preset(self.method)  # a clear error for an unknown method
         for name, value in preset_mdp(self.method, self.mission).items():  # the method's MDP readings
-            if getattr(self, name) is None:
+            if getattr(self, name) == _FIELD_DEFAULTS.get(name):
                 object.__setattr__(self, name, value)
         require(self.episodes >= 1, "--episodes", self.episodes, "at least 1")
         require(self.seed >= 0, "--seed", self.seed, "at least 0 (NumPy seeds are non-negative)")

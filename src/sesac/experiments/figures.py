@@ -36,6 +36,7 @@ METHOD_COLORS = {
     "sesac-plus3": "tab:cyan",
     "sesac-plus4": "tab:pink",
     "sesac-plus5": "tab:olive",
+    "sesac-plus6": "tab:gray",
 }
 
 

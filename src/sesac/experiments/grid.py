@@ -51,7 +51,7 @@ class CompareArgs:
     mission: str = "pam"
     """Mission: pam (precision approach, Table 5) or mtcm (moving-target chase, Table 6)."""
     methods: str = ",".join(PAPER_METHODS)
-    """Comma-separated methods, from: ppo, sac, sac-p, sac-pc, sesac (the paper's, the default), sesac-plus, sesac-plus2, sesac-plus3, sesac-plus4 and sesac-plus5."""
+    """Comma-separated methods, from: ppo, sac, sac-p, sac-pc, sesac (the paper's, the default), sesac-plus, sesac-plus2, sesac-plus3, sesac-plus4, sesac-plus5 and sesac-plus6."""
     seeds: str = "0,1,2"
     """Comma-separated integer seeds; one run per method and seed."""
     episodes: int = 3000

@@ -39,7 +39,8 @@ from sesac.run_folder import CONFIG_FILE, EPISODES_FILE, SUMMARY_FILE, config_va
 
 MISSION_TITLES = {"pam": "PAM (precision approach)", "mtcm": "MTCM (moving-target chase)"}
 METHOD_LABELS = {"ppo": "PPO", "sac": "SAC", "sac-p": "SAC-P", "sac-pc": "SAC-PC", "sesac": "SeSAC", "sesac-plus": "SeSAC+", "sesac-plus2": "SeSAC+2",
-                 "sesac-plus3": "SeSAC+3", "sesac-plus4": "SeSAC+4", "sesac-plus5": "SeSAC+5"}
+                 "sesac-plus3": "SeSAC+3", "sesac-plus4": "SeSAC+4", "sesac-plus5": "SeSAC+5",
+                 "sesac-plus6": "SeSAC+6"}
 
 
 @dataclass(frozen=True)
