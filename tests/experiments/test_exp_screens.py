@@ -69,3 +69,21 @@ def test_the_first_n_episodes_of_a_longer_run(tmp_path):
     assert "| a | 3 | 300 | 100 |" in table and "| b | 4 | 300 | 100 |" in table
     with pytest.raises(SystemExit):
         main([f"x={run}", "--episodes", "0"])
+
+
+def test_a_figure_of_runs_without_a_critic_loss(tmp_path):
+    # PPO logs no Q-critic loss: the loss panel says so instead of drawing an empty log axis.
+    import matplotlib
+
+    matplotlib.use("Agg")
+    from unittest import mock
+
+    import matplotlib.axes
+
+    run = _run(tmp_path / "ppo")
+    rows = (run / "episodes.csv").read_text().splitlines()
+    (run / "episodes.csv").write_text("\n".join([rows[0]] + [r.rsplit(",", 1)[0] + "," for r in rows[1:]]) + "\n")
+    with mock.patch.object(matplotlib.axes.Axes, "text", autospec=True, wraps=matplotlib.axes.Axes.text) as text:
+        assert main([f"ppo={run}", "--fig", str(tmp_path / "f.png")]) == 0
+    assert any("no run logged a critic loss" in c.args[3] for c in text.call_args_list)
+    assert (tmp_path / "f.png").stat().st_size > 0

@@ -152,6 +152,7 @@ def plot_groups(groups: Sequence[tuple[str, Sequence[Path]]], path: str | Path, 
     fig, (a, b) = plt.subplots(1, 2, figsize=(13, 4.5))
     styles = ("-", "--", ":", "-.")
     colors = plt.rcParams["axes.prop_cycle"].by_key()["color"]
+    any_loss = False
     for g, (label, runs) in enumerate(groups):
         for k, run in enumerate(runs):
             rows, _ = _episode_rows(Path(run), episodes)
@@ -162,9 +163,15 @@ def plot_groups(groups: Sequence[tuple[str, Sequence[Path]]], path: str | Path, 
                        ls=styles[k % len(styles)], lw=1, label=f"{label}, seed {_seed(Path(run))}")
             loss = np.array([_float(r.get("loss_critic", "")) or np.nan for r in rows])
             b.plot(loss, color=colors[g % len(colors)], ls=styles[k % len(styles)], lw=0.7)
+            any_loss = any_loss or bool(np.isfinite(loss).any())
     a.set(xlabel="episode", ylabel=f"final-goal success ({ROLLING}-episode mean)", ylim=(-0.02, 1.02),
           title=f"{title}: final-goal success".strip(": "))
-    b.set(xlabel="episode", ylabel="critic loss (episode mean)", yscale="log", title=f"{title}: critic loss".strip(": "))
+    b.set(xlabel="episode", ylabel="critic loss (episode mean)", title=f"{title}: critic loss".strip(": "))
+    if any_loss:
+        b.set_yscale("log")
+    else:  # PPO logs no Q-critic loss
+        b.text(0.5, 0.5, "no run logged a critic loss (PPO has no Q critic)", ha="center", va="center",
+               transform=b.transAxes)
     a.legend(fontsize=7)
     fig.tight_layout()
     fig.savefig(path, dpi=100)
