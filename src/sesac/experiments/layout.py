@@ -131,8 +131,28 @@ def discover_runs(out: Path) -> dict[str, dict[str, tuple[int, ...]]]:
     return found
 
 
-def check_run_identity(path: Path, mission: str, method: str, seed: int, episodes: int | None) -> None:
-    """Raise GridError when a run folder's ``config.yaml`` belongs to another configuration."""
+def same_as_method(path: Path, method: str) -> bool:
+    """Whether the run in ``path`` learned and flew exactly what ``method`` would have: a run
+    made with another preset and flags (``sesac-plus4 --mirror 0.5 ...``) that the preset
+    ``method`` was later made of. Its agent configuration and environment settings are compared
+    with those of ``method`` under the run's own mission, seed, starts, wind and τ."""
+    from sesac.config import TrainConfig
+    from sesac.run_folder import load_train_config
+
+    try:
+        run = load_train_config(path)
+        ref = TrainConfig(mission=run.mission, method=method, seed=run.seed, episodes=run.episodes,
+                          starts=run.starts, wind=run.wind, tau=run.tau, out=run.out)
+    except (ConfigMismatchError, TypeError, ValueError):
+        return False
+    return run.agent == ref.agent and run.env_settings == ref.env_settings
+
+
+def check_run_identity(path: Path, mission: str, method: str, seed: int, episodes: int | None,
+                       equivalent: bool = False) -> None:
+    """Raise GridError when a run folder's ``config.yaml`` belongs to another configuration
+    (``equivalent``: a run recorded under another method name passes where
+    :func:`same_as_method` says it is ``method``'s configuration; ``sesac report`` reads it so)."""
     if not (Path(path) / CONFIG_FILE).is_file():
         return
     try:
@@ -147,6 +167,8 @@ def check_run_identity(path: Path, mission: str, method: str, seed: int, episode
         if have is None:
             continue
         same = str(have).lower() == str(want).lower() if isinstance(want, str) else have == want
+        if not same and key == "method" and equivalent:
+            same = same_as_method(path, method)
         if not same:
             raise GridError(
                 f"{path} holds a run of another configuration: its config.yaml has {key}={have!r} "

@@ -173,7 +173,7 @@ def _read_run(grid_dir: Path, mission: str, method: str, seed: int, n_expected: 
     path = run_dir(grid_dir, mission, method, seed)
     if not (path / EPISODES_FILE).is_file():
         return RunRecord(mission, method, seed, path, "missing")
-    check_run_identity(path, mission, method, seed, n_expected)
+    check_run_identity(path, mission, method, seed, n_expected, equivalent=True)
     r_s = config_value(read_config(path), "success_score") if (path / CONFIG_FILE).is_file() else None
     success_score = float(r_s) if r_s is not None else SUCCESS_SCORE
     try:
