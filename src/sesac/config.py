@@ -303,14 +303,11 @@ _PRESET_FLAGS: dict[str, dict[str, object]] = {
                         sac=dict(tau=5e-3, relabel=True, critic_lr=3e-4, replay_capacity=600_000, updates_per_step=2,
                                  actor_average=0.1, mirror=0.5, q_target_max=1000.0),
                         windows=dict(pam=10, mtcm=20)),
-    # sesac-plus4's learner; on MTCM (in _PRESET_MDP) sesac-plus5's mirror, a success that ends
-    # nothing, every cone step paid, a 120 s limit and a ceiling that room to hold needs
-    # (docs/DESIGN.md, "sesac-plus6"; results/screen-conehold).
-    "sesac-plus6": dict(algorithm="sac", positive_buffer=True, cool_down_alpha=True, stepwise_curriculum=True,
-                        sac=dict(tau=5e-3, relabel=True, critic_lr=3e-4, replay_capacity=600_000, updates_per_step=2,
-                                 actor_average=0.1),
-                        windows=dict(pam=10, mtcm=20)),
 }
+# sesac-plus4's learner; on MTCM (in _PRESET_MDP) sesac-plus5's mirror, a success that ends
+# nothing, every cone step paid, a 120 s limit and a ceiling that room to hold needs
+# (docs/DESIGN.md, "sesac-plus6"; results/screen-conehold).
+_PRESET_FLAGS["sesac-plus6"] = _PRESET_FLAGS["sesac-plus4"]
 
 CURRICULUM_METHODS: tuple[str, ...] = tuple(m for m in METHODS if _PRESET_FLAGS[m].get("stepwise_curriculum"))
 """The methods that fly the stepwise curriculum (SeSAC and ours)."""
@@ -352,7 +349,7 @@ command leaves them at this value."""
 def preset(name: str) -> AgentConfig:
     """The configuration of a method: the paper's ppo, sac, sac-p, sac-pc, sesac, or our sesac-plus,
     sesac-plus2, sesac-plus3, sesac-plus4, sesac-plus5 and sesac-plus6 (their MDP readings, and what
-sesac-plus6 sets on MTCM only: :func:`preset_mdp`)."""
+    sesac-plus6 sets on MTCM only: :func:`preset_mdp`)."""
     try:
         flags = dict(_PRESET_FLAGS[name])
     except KeyError:
