@@ -163,11 +163,12 @@ def test_evaluate_suite_flies_a_trained_policy_from_the_suite_starts(tmp_path):
 
     from sesac.training import train
 
-    cfg = cfg_for(tmp_path, episodes=2)
+    cfg = cfg_for(tmp_path, episodes=2, starts="randomized", wind="light")
     train(cfg, env=toy())
     assert main(["evaluate", str(cfg.out), "--suite", "randomized", "--episodes", "2"]) == 0
     r = json.loads((cfg.out / "eval" / "suite-randomized" / "results.json").read_text())
-    assert r["episodes"] == 2 and r["method"] == "sesac" and r["trained_on"] == {"starts": "nominal", "wind": "none"}
+    # The suite sets every start, but the record says what the run trained on.
+    assert r["episodes"] == 2 and r["method"] == "sesac" and r["trained_on"] == {"starts": "randomized", "wind": "light"}
     starts = [e.start for e in suite_episodes("pam", "randomized", 2)]
     rows = (cfg.out / "eval" / "suite-randomized" / "suite.csv").read_text().splitlines()[1:]
     assert [float(row.split(",")[2]) for row in rows] == pytest.approx([s.altitude_ft for s in starts])

@@ -263,6 +263,7 @@ def evaluate_suite(run_dir: str | Path, suite: str, episodes: int, out: str | Pa
 
     run_dir = Path(run_dir)
     cfg = load_train_config(run_dir)
+    trained_on = {"starts": cfg.starts, "wind": cfg.wind}
     # The suite gives every episode its start and weather; the run's own distribution plays no part.
     cfg = dataclasses.replace(cfg, starts="nominal", wind="none")
     if fly_on_s is None:
@@ -273,7 +274,7 @@ def evaluate_suite(run_dir: str | Path, suite: str, episodes: int, out: str | Pa
     act, to_env, checkpoint_ep = policy_pilot(run_dir, env, actor_file=actor)
     outcomes = fly_suite(env, act, suite_episodes(cfg.mission, suite, episodes), final, to_env=to_env, fly_on_s=fly_on_s)
     summary = {"run_dir": str(run_dir), "mission": cfg.mission, "method": cfg.method, "seed": cfg.seed,
-               "trained_on": {"starts": cfg.starts, "wind": cfg.wind}, "suite": suite,
+               "trained_on": trained_on, "suite": suite,
                "actor": actor} | ({"checkpoint_episode": checkpoint_ep} if actor == "checkpoint" else {}) \
         | summarize_suite(outcomes, fly_on_s)
     out_dir = eval_dir(run_dir, out, suite, actor, episode=checkpoint_ep, fly_on_s=fly_on_s)
