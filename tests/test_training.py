@@ -346,7 +346,11 @@ def test_more_episodes_extend_a_finished_run(tmp_path, capsys):
     short = cfg_for(tmp_path, "part", episodes=30)
     assert train(short, env=toy())["episodes"] == 30
     capsys.readouterr()
+    config_30 = (short.out / "config.yaml").read_text()
     summary = train(cfg_for(tmp_path, "part", episodes=40), env=toy(), stop_after=2)
+    # config.yaml keeps its keys and their order: only the episodes line changed.
+    assert (short.out / "config.yaml").read_text() == config_30.replace("episodes: 30\n", "episodes: 40\n")
+    assert config_30.count("episodes: 30\n") == 1
     assert summary["finished"] is False and not (short.out / "summary.json").exists()
     assert not (short.out / "policy.msgpack").exists()  # the 30-episode policy is not the run's any more
     summary = train(cfg_for(tmp_path, "part", episodes=40), env=toy())

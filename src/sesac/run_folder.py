@@ -287,12 +287,15 @@ def check_resumable(run_dir: Path) -> None:
         )
 
 
-def extend(run_dir: Path, saved: dict[str, Any], episodes: int) -> None:
+def extend(run_dir: Path, episodes: int) -> None:
     """Record a larger ``episodes`` in config.yaml; a finished run is reopened at its last checkpoint.
 
     The reopened run is unfinished again: its summary.json and policy.msgpack go (the policy would
-    otherwise be evaluated as the run's final one); the end of the run writes both anew.
+    otherwise be evaluated as the run's final one); the end of the run writes both anew. Only the
+    ``episodes`` line of config.yaml changes: the file keeps its own keys and their order (not the
+    upgraded layout of :func:`read_config`), so a committed run's diff is that one line.
     """
+    raw = yaml.safe_load((run_dir / CONFIG_FILE).read_text())  # read_config has checked it
     if (run_dir / SUMMARY_FILE).exists():
         if not (run_dir / CHECKPOINT_FILE).exists():
             raise CheckpointError(
@@ -303,7 +306,7 @@ def extend(run_dir: Path, saved: dict[str, Any], episodes: int) -> None:
         (run_dir / SUMMARY_FILE).unlink()
         (run_dir / POLICY_FILE).unlink(missing_ok=True)
         (run_dir / LAST_POLICY_FILE).unlink(missing_ok=True)
-    _write_yaml(run_dir / CONFIG_FILE, dict(saved, episodes=episodes))
+    _write_yaml(run_dir / CONFIG_FILE, dict(raw, episodes=episodes))
 
 
 def read_fork_source(source: Path, run_dir: Path, cfg: TrainConfig) -> tuple[dict[str, np.ndarray], dict[str, Any]]:

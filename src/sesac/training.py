@@ -152,7 +152,7 @@ def train(
     if (run_dir / run_folder.CONFIG_FILE).exists():
         saved = run_folder.check_config(run_dir, cfg)
         if cfg.episodes > saved["episodes"]:
-            run_folder.extend(run_dir, saved, cfg.episodes)
+            run_folder.extend(run_dir, cfg.episodes)
         elif run_folder.is_finished(run_dir):
             return run_folder.read_summary(run_dir)
     # A fork (--fork-from, a folder without a checkpoint yet) resumes the source's checkpoint; its
