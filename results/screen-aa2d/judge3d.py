@@ -1,7 +1,7 @@
 """Judge a 2D-AA run's final policy under the 3D cone as well (results/screen-aa2d/README.md).
 
 A run trained with ``--mtcm-aspect-angle 2d`` sees, and is judged by, AA between horizontal
-projections. This flies its final policy through a suite exactly as ``sesac evaluate --suite``
+projections. This flies its final policy through a suite with ``sesac.suites.fly_suite``, as ``sesac evaluate --suite``
 does (its own 2D environment, the suite's starts, the final goal), and along each flight also
 computes AA in 3D (``sesac.sim.geometry.relative_geometry`` with ``horizontal_aa=False``, from
 the step's info and the target's own position and velocity), counting a 3D success where
@@ -20,13 +20,44 @@ import dataclasses
 import json
 from pathlib import Path
 
+import gymnasium as gym
+
 from sesac.curriculum import Schedule
 from sesac.evaluation import policy_pilot
 from sesac.envs.rewards import in_chase_cone
-from sesac.rollout import make_env, rollout
+from sesac.rollout import make_env
 from sesac.run_folder import load_train_config
 from sesac.sim.geometry import relative_geometry
-from sesac.suites import suite_episodes
+from sesac.suites import fly_suite, suite_episodes
+
+
+class Judge3D(gym.Wrapper):
+    """Changes nothing in the episode; after each step also tests the 3D cone of ``criterion``.
+
+    ``episodes`` gets one dict per reset: the longest 3D streak and whether it reached
+    ``criterion.hold_steps``."""
+
+    def __init__(self, env, criterion):
+        super().__init__(env)
+        self.criterion = criterion
+        self.episodes: list[dict] = []
+        self._streak = 0
+
+    def reset(self, **kwargs):
+        self._streak = 0
+        self.episodes.append({"success_3d": False, "longest_3d_streak": 0})
+        return self.env.reset(**kwargs)
+
+    def step(self, action):
+        obs, reward, terminated, truncated, info = self.env.step(action)
+        target, t = self.env.unwrapped.target, info["sim_time_s"]
+        g = relative_geometry(tuple(info["agent_enu_m"]), (0.0, 0.0, 0.0), info["agent_rpy_rad"][2],
+                              target.position(t), target.velocity(t), horizontal_aa=False)
+        self._streak = self._streak + 1 if in_chase_cone(g.distance_km, g.aa_rad, g.hca_rad, self.criterion) else 0
+        record = self.episodes[-1]
+        record["longest_3d_streak"] = max(record["longest_3d_streak"], self._streak)
+        record["success_3d"] = record["success_3d"] or self._streak >= self.criterion.hold_steps
+        return obs, reward, terminated, truncated, info
 
 
 def main() -> None:
@@ -35,29 +66,13 @@ def main() -> None:
     p.add_argument("--suite", default="randomized", choices=("nominal", "randomized"))
     p.add_argument("--episodes", type=int, default=100)
     a = p.parse_args()
-    cfg = load_train_config(a.run)
-    cfg = dataclasses.replace(cfg, starts="nominal", wind="none")  # as sesac evaluate --suite
-    env = make_env(cfg)
+    cfg = dataclasses.replace(load_train_config(a.run), starts="nominal", wind="none")  # as sesac evaluate --suite
     final = Schedule.for_mission(cfg.mission, cfg.agent.curriculum).levels[-1]
+    env = Judge3D(make_env(cfg), final)
     act, to_env, _ = policy_pilot(a.run, env)
-    rows = []
-    for ep in suite_episodes(cfg.mission, a.suite, a.episodes):
-        streak = [0, 0, None, False]  # current 3D streak, best, first 3D success time, 2D success seen
-
-        def on_step(action, reward, terminated, truncated, obs, info):
-            target = env.unwrapped.target
-            t = info["sim_time_s"]
-            g = relative_geometry(tuple(info["agent_enu_m"]), (0.0, 0.0, 0.0), info["agent_rpy_rad"][2],
-                                  target.position(t), target.velocity(t), horizontal_aa=False)
-            streak[0] = streak[0] + 1 if in_chase_cone(g.distance_km, g.aa_rad, g.hca_rad, final) else 0
-            streak[1] = max(streak[1], streak[0])
-            if streak[0] >= final.hold_steps and streak[2] is None:
-                streak[2] = t
-
-        flown = rollout(env, act, seed=ep.seed, options={"start": ep.start, "criterion": final}, to_env=to_env,
-                        on_step=on_step)
-        rows.append({"success_2d": bool(flown.is_success), "success_3d": streak[2] is not None,
-                     "longest_3d_streak": streak[1], "failure": flown.failure})
+    outcomes = fly_suite(env, act, suite_episodes(cfg.mission, a.suite, a.episodes), final, to_env=to_env)
+    rows = [{"success_2d": bool(o.is_success), **judged, "failure": o.failure}
+            for o, judged in zip(outcomes, env.episodes)]
     n2 = sum(r["success_2d"] for r in rows)
     n3 = sum(r["success_3d"] for r in rows)
     both = sum(r["success_2d"] and r["success_3d"] for r in rows)
