@@ -18,6 +18,7 @@ import numpy as np
 import tyro
 
 from sesac.checks import check_out_file, finite, require
+from sesac.missions import PAM
 
 
 def _record_actions(mission: str, steps: int, seed: int) -> tuple[np.ndarray, np.ndarray]:
@@ -79,7 +80,7 @@ def _time_bare(mission: str, actions: np.ndarray, ends: np.ndarray, seed: int) -
     return time.perf_counter() - start
 
 
-def bench_env(mission: str = "pam", steps: int = 20_000, rounds: int = 3, seed: int = 0) -> dict:
+def bench_env(mission: str = PAM.name, steps: int = 20_000, rounds: int = 3, seed: int = 0) -> dict:
     """Agent steps per second of the env and of bare JSBSim on the same work, and their ratio."""
     actions, ends = _record_actions(mission, steps, seed)
     env_s, bare_s = [], []

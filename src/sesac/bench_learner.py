@@ -27,6 +27,7 @@ from typing import Any
 import numpy as np
 
 from sesac.config import NetworkConfig, SACConfig
+from sesac.missions import PAM
 from sesac.threads import THREAD_ENV
 
 _XLA_ONE_THREAD = THREAD_ENV["XLA_FLAGS"]
@@ -196,7 +197,7 @@ def _rate(side, seconds: float, chunk: int = 100) -> tuple[int, float]:
             return n, time.perf_counter() - t0
 
 
-def bench_training_run(mission: str = "pam", episodes: int = 3, method: str = "sesac") -> dict[str, Any]:
+def bench_training_run(mission: str = PAM.name, episodes: int = 3, method: str = "sesac") -> dict[str, Any]:
     """Environment steps per second of a short training run (updates from the second episode)."""
     from sesac.config import TrainConfig
     from sesac.training import train

@@ -22,6 +22,8 @@ from typing import Any
 from sesac.config import SUCCESS_SCORE, CurriculumConfig
 from sesac.envs.criteria import Criterion, MtcmCriterion, PamCriterion
 from sesac.hooks import EpisodeHook
+from sesac.missions import Mission
+from sesac.missions import mission as _mission
 
 _DECIMALS = 9
 
@@ -40,7 +42,7 @@ class Schedule:
     Made by :meth:`for_mission` from a checked :class:`~sesac.config.CurriculumConfig`.
     """
 
-    mission: str
+    mission: Mission
     levels: tuple[Criterion, ...]
     n_required: int
     window: int | None = None
@@ -57,10 +59,11 @@ class Schedule:
         return len(self.levels) - 1
 
     @classmethod
-    def for_mission(cls, mission: str, cfg: CurriculumConfig = CurriculumConfig()) -> "Schedule":
-        """Table 4's schedule of ``mission`` ("pam" or "mtcm"), from ``cfg``."""
-        c = cfg.for_mission(mission)
-        if mission == "pam":
+    def for_mission(cls, mission: str | Mission, cfg: CurriculumConfig = CurriculumConfig()) -> "Schedule":
+        """Table 4's schedule of ``mission`` (a :class:`~sesac.missions.Mission` or its name), from ``cfg``."""
+        m = _mission(mission)
+        c = cfg.for_mission(m.name)
+        if not m.chase:  # a radius around a fixed point
             n = _n_steps(c.initial_radius_km, c.final_radius_km, c.step_km)
             levels = tuple(
                 PamCriterion(radius_km=round(c.initial_radius_km - i * c.step_km, _DECIMALS)) for i in range(n + 1)
@@ -77,7 +80,7 @@ class Schedule:
                 )
                 for i in range(max(n_d, n_a) + 1)
             )
-        return cls(mission, levels, c.n_required, c.window)
+        return cls(m, levels, c.n_required, c.window)
 
 
 class StepwiseCurriculum(EpisodeHook):

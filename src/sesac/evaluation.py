@@ -19,6 +19,7 @@ import numpy as np
 import tyro
 
 from sesac.checks import check_fly_on, check_out_dir, require
+from sesac.missions import mission
 from sesac.rollout import episode_seed, make_env, rollout
 from sesac.run_folder import (
     CHECKPOINT_FILE, CONFIG_FILE, EVAL_DIR, POLICY_FILE, CheckpointError, checkpoint_episode, load_train_config,
@@ -83,7 +84,7 @@ class EvaluateArgs:
             except CheckpointError as e:  # a corrupt checkpoint: one line, no traceback
                 raise ValueError(str(e)) from e
         if self.fly_on is not None:
-            require(load_train_config(run).mission == "mtcm", "--fly-on", self.fly_on,
+            require(mission(load_train_config(run).mission).can_fly_on, "--fly-on", self.fly_on,
                     "used on an MTCM run (PAM's success ends the approach)")
         out = eval_dir(run, self.out, self.suite, self.actor, fly_on_s=self.fly_on)
         shown = eval_dir(Path("RUN"), None, self.suite, "checkpoint-epN" if self.actor == "checkpoint" else self.actor)

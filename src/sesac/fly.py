@@ -10,14 +10,15 @@ from typing import Literal
 import numpy as np
 
 from sesac.checks import check_aircraft, check_fly_on, check_out_dir, check_rates, require
+from sesac.missions import Mission, mission
 from sesac.rollout import Episode, rollout
 from sesac.viz.trajectory import Trajectory
 
 
-def _trajectory(flown: Episode, mission: str, criterion, episode: int) -> Trajectory:
+def _trajectory(flown: Episode, m: Mission, criterion, episode: int) -> Trajectory:
     """The episode's trajectory, with the target's heading for MTCM (the replay draws the target)."""
-    traj = flown.trajectory(mission, episode=episode, criterion=criterion)
-    if mission == "mtcm":
+    traj = flown.trajectory(m.name, episode=episode, criterion=criterion)
+    if m.chase:
         target = traj.target_enu_m
         velocity = np.diff(target, axis=0, prepend=target[:1])
         velocity[0] = velocity[1] if len(velocity) > 1 else velocity[0]
@@ -56,7 +57,7 @@ class FlyArgs:
         require(self.seed >= 0, "--seed", self.seed, "at least 0 (NumPy seeds are non-negative)")
         check_rates(self.agent_hz, self.sim_hz)
         check_fly_on(self.fly_on, self.suite)
-        require(self.fly_on is None or self.mission == "mtcm", "--fly-on", self.fly_on,
+        require(self.fly_on is None or mission(self.mission).can_fly_on, "--fly-on", self.fly_on,
                 "used with --mission mtcm (PAM's success ends the approach)")
 
     @property
@@ -80,20 +81,21 @@ def fly(args: FlyArgs) -> int:
     from sesac.viz.acmi import write_acmi
     from sesac.viz.trajectory import plot_trajectory
 
+    m = mission(args.mission)
     settings = dict(aircraft=args.aircraft, agent_hz=args.agent_hz, sim_hz=args.sim_hz)
     if args.fly_on is not None:
         from sesac.suites import fly_on_settings
 
-        settings = fly_on_settings(args.mission, settings, args.fly_on)
-    env = sesac.envs.make(args.mission, **settings)
-    pilot = make_pilot(args.mission, args.policy, seed=args.seed)
+        settings = fly_on_settings(m, settings, args.fly_on)
+    env = sesac.envs.make(m, **settings)
+    pilot = make_pilot(m, args.policy, seed=args.seed)
     out = args.out_dir
     out.mkdir(parents=True, exist_ok=True)
 
     def act(obs, info):
         return pilot.act(obs, info) if args.policy == "scripted" else pilot.act(obs)
 
-    criterion = sesac.envs.final_criterion(args.mission)
+    criterion = sesac.envs.final_criterion(m)
     if args.suite is not None:
         return _fly_suite(args, env, act, getattr(pilot, "reset", None), criterion, out)
     records = []
@@ -107,7 +109,7 @@ def fly(args: FlyArgs) -> int:
             f"{args.mission} {args.policy} episode {k}: {outcome}, score {rec.score:.2f}, "
             f"{rec.steps} steps ({rec.points[-1].t_s:.1f} s flown), wall time {rec.wall_s:.2f} s"
         )
-    first = _trajectory(records[0], args.mission, criterion, 0)
+    first = _trajectory(records[0], m, criterion, 0)
     png = plot_trajectory(first, out / "trajectory.png")
     acmi = write_acmi(first, out / "flight.acmi", lat0_deg=env.unwrapped.config.initial.lat_deg,
                       lon0_deg=env.unwrapped.config.initial.lon_deg)

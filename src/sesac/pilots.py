@@ -13,6 +13,8 @@ from dataclasses import dataclass
 import numpy as np
 
 from sesac.envs.observation import ALTITUDE_SCALE_KM, DISTANCE_SCALE_KM, FEATURES, SPEED_SCALE_MPS, decode
+from sesac.missions import Mission
+from sesac.missions import mission as _mission
 from sesac.sim.geometry import wrap_angle
 
 _I = {name: i for i, name in enumerate(FEATURES)}
@@ -62,7 +64,7 @@ class PursuitPilot:
 
     def __init__(
         self,
-        mission: str,
+        mission: str | Mission,
         gains: PursuitGains = PursuitGains(),
         *,
         throttle: float = 0.0,
@@ -73,9 +75,7 @@ class PursuitPilot:
         angle_encoding: str = "raw",
         distance_encoding: str = "linear",
     ) -> None:
-        if mission not in ("pam", "mtcm"):
-            raise ValueError(f"unknown mission {mission!r}; choose pam or mtcm")
-        self.mission = mission
+        self.mission = _mission(mission)
         self.gains = gains
         self.throttle = throttle
         self.lead_behind_km = lead_behind_km
@@ -105,19 +105,19 @@ class PursuitPilot:
         u, v, w = (float(f[_I[k]]) * SPEED_SCALE_MPS for k in ("u", "v", "w"))
         p, q = float(f[_I["p"]]), float(f[_I["q"]])
         dx, dy, dz = (float(f[_I[k]]) * DISTANCE_SCALE_KM for k in ("Dx", "Dy", "Dz"))
-        if self.mission == "mtcm" and info is not None and "target_enu_m" in info:
+        if self.mission.chase and info is not None and "target_enu_m" in info:
             position = np.asarray(info["target_enu_m"], dtype=float)
             if self._last_target is not None and not np.array_equal(position, self._last_target):
                 self._target_velocity = position - self._last_target
             self._last_target = position
-        if self.mission == "mtcm" and self._target_velocity is not None:
+        if self.mission.chase and self._target_velocity is not None:
             tv = self._target_velocity
             speed = math.hypot(tv[0], tv[1])
             back = min(self.lead_behind_km, 0.8 * math.hypot(dx, dy))
             dx -= back * tv[0] / speed
             dy -= back * tv[1] / speed
             dz += self.lead_above_km
-        elif self.mission == "mtcm":
+        elif self.mission.chase:
             horizontal = math.hypot(dx, dy)
             if horizontal > 1e-6:
                 back = min(self.lead_behind_km, 0.8 * horizontal)
@@ -141,13 +141,13 @@ class PursuitPilot:
         pull = boost * g.pitch_per_gamma * (aim_pitch - gamma) / max(0.3, math.cos(phi))
         elevator = _clip(-pull + g.pitch_damping * q)
         throttle = self.throttle
-        if self.mission == "mtcm":
+        if self.mission.chase:
             speed = math.sqrt(u * u + v * v + w * w)
             throttle = min(0.49, max(0.0, 0.3 + 0.02 * (self.chase_speed_mps - speed)))
         return np.array([aileron, elevator, throttle, 0.0], dtype=np.float32)
 
 
-def make_pilot(mission: str, policy: str, seed: int = 0):
+def make_pilot(mission: str | Mission, policy: str, seed: int = 0):
     """A pilot by name: ``random`` or ``scripted``."""
     if policy == "random":
         return RandomPilot(np.random.default_rng(seed))

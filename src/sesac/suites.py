@@ -34,6 +34,8 @@ from typing import Any, Callable
 import gymnasium as gym
 import numpy as np
 
+from sesac.missions import Mission
+from sesac.missions import mission as _mission
 from sesac.rollout import Act, rollout
 
 SUITES = ("nominal", "randomized", "wind")
@@ -52,7 +54,7 @@ class SuiteEpisode:
     start: Any
 
 
-def suite_episodes(mission: str, suite: str, episodes: int) -> list[SuiteEpisode]:
+def suite_episodes(mission: str | Mission, suite: str, episodes: int) -> list[SuiteEpisode]:
     """The first ``episodes`` episodes of a suite; the same list on every call."""
     import sesac.envs
 
@@ -93,14 +95,14 @@ class SuiteOutcome:
         return self.is_success and self.flown_on_s is not None and self.failure == ""
 
 
-def fly_on_settings(mission: str, settings: dict[str, Any], fly_on_s: float) -> dict[str, Any]:
+def fly_on_settings(mission: str | Mission, settings: dict[str, Any], fly_on_s: float) -> dict[str, Any]:
     """``settings`` (keywords of :func:`sesac.envs.make`) for flying on ``fly_on_s`` seconds after
     the success: MTCM's success ends nothing (its cone reward then must be ``every``) and the time
     limit grows by ``fly_on_s``, so that a success at the last moment gets its full fly-on."""
     import sesac.envs
 
-    if mission != "mtcm":
-        raise ValueError(f"flying on after the success is for MTCM (PAM's success ends the approach), got {mission!r}")
+    if not _mission(mission).can_fly_on:
+        raise ValueError(f"flying on after the success is for MTCM (PAM's success ends the approach), got {str(mission)!r}")
     if not (fly_on_s > 0.0 and math.isfinite(fly_on_s)):
         raise ValueError(f"fly_on_s must be a positive number of seconds, got {fly_on_s!r}")
     limit = settings.get("max_time_s") or sesac.envs.default_config(mission).max_time_s

@@ -22,6 +22,8 @@ import numpy as np
 from sesac.agents.reward_scale import RewardScale
 from sesac.envs.criteria import MtcmCriterion
 from sesac.envs.rewards import MTCM_RELABEL_FIELDS, PAM_RELABEL_FIELDS, mtcm_relabel, pam_relabel
+from sesac.missions import MTCM, PAM, Mission
+from sesac.missions import mission as _mission
 
 
 class Relabeler(NamedTuple):
@@ -29,7 +31,7 @@ class Relabeler(NamedTuple):
     reads, whether a success ends the episode (MTCM's ``success_ends`` option), and the learner's
     reward scale (what a batch's rewards are judged in)."""
 
-    mission: str
+    mission: Mission
     fields: tuple[str, ...]
     history: int
     success_ends: bool = True
@@ -38,7 +40,7 @@ class Relabeler(NamedTuple):
 
     def criterion_vector(self, criterion) -> np.ndarray:
         """The criterion as the float32 vector :meth:`judge` reads (PAM: radius; MTCM: distance, angle)."""
-        if self.mission == "pam":
+        if not self.mission.chase:
             return np.array([criterion.radius_km], np.float32)
         if getattr(criterion, "hold_steps", self.history) != self.history:
             raise ValueError(f"the relabeler reads {self.history} steps, the criterion needs {criterion.hold_steps}")
@@ -49,7 +51,7 @@ class Relabeler(NamedTuple):
         those before it (oldest first), ``valid[..., j]`` whether each lies in the episode. The
         rewards are the environment's, or with ``scaled`` the learner's (:attr:`reward`)."""
         scale, shaping = (self.reward.scale, self.reward.shaping) if scaled else (1.0, 1.0)
-        if self.mission == "pam":
+        if not self.mission.chase:
             return pam_relabel(history[..., -1, :], criterion[0], xp, scale, shaping)
         return mtcm_relabel(history, valid, criterion[0], criterion[1], xp, self.success_ends, scale, shaping,
                             self.cone_reward)
@@ -74,18 +76,21 @@ class Relabeler(NamedTuple):
         return float(rewards[: end + 1].sum())
 
 
-def for_mission(mission: str, hold_steps: int = MtcmCriterion.hold_steps, success_ends: bool = True,
+def for_mission(mission: str | Mission, hold_steps: int = MtcmCriterion.hold_steps, success_ends: bool = True,
                 reward: RewardScale = RewardScale(), cone_reward: str = "every") -> Relabeler:
-    """The relabeler of ``mission`` ("pam" or "mtcm"; MTCM's streak of ``hold_steps``, and whether
-    its success ends the episode, as the environment's ``success_ends``; PAM's always does), its
-    batches' rewards scaled as ``reward`` says, its cone paid as the environment's ``cone_reward``.
+    """The relabeler of ``mission`` (a :class:`~sesac.missions.Mission` or its name; MTCM's streak
+    of ``hold_steps``, and whether its success ends the episode, as the environment's
+    ``success_ends``; PAM's always does), its batches' rewards scaled as ``reward`` says, its cone
+    paid as the environment's ``cone_reward``.
 
     The records suffice under every environment option: each step's failure is recorded as the
     environment's overshoot and AA readings judged it, and neither depends on the criterion."""
-    if mission == "pam":
+    try:
+        m = _mission(mission)
+    except ValueError:
+        raise ValueError(f"no relabeling for mission {mission!r}") from None
+    if m is PAM:
         if not success_ends:
             raise ValueError("PAM's success always ends the episode (success_ends=False is MTCM's option)")
-        return Relabeler("pam", PAM_RELABEL_FIELDS, 1, True, reward)
-    if mission == "mtcm":
-        return Relabeler("mtcm", MTCM_RELABEL_FIELDS, int(hold_steps), bool(success_ends), reward, cone_reward)
-    raise ValueError(f"no relabeling for mission {mission!r}")
+        return Relabeler(PAM, PAM_RELABEL_FIELDS, 1, True, reward)
+    return Relabeler(MTCM, MTCM_RELABEL_FIELDS, int(hold_steps), bool(success_ends), reward, cone_reward)

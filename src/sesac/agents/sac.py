@@ -36,6 +36,7 @@ from sesac.agents.relabel import Relabeler, for_mission
 from sesac.agents.reward_scale import RewardScale
 from sesac.config import AgentConfig, NetworkConfig, SACConfig
 from sesac.envs.symmetry import Mirror, mirror_for
+from sesac.missions import PAM, Mission
 
 
 class SACNets(NamedTuple):
@@ -329,7 +330,7 @@ class SACLearner:
     """
 
     def __init__(self, agent_cfg, obs_shape: tuple[int, int], action_dim: int, seed: int, *,
-                 update_schedule: str = "episode", learning_starts: int = 1000, mission: str = "pam",
+                 update_schedule: str = "episode", learning_starts: int = 1000, mission: str | Mission = PAM,
                  success_ends: bool = True, cone_reward: str = "every") -> None:
         sac_cfg = agent_cfg.sac
         self.cfg = agent_cfg

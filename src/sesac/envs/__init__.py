@@ -12,21 +12,20 @@ from sesac.envs.criteria import MtcmCriterion, PamCriterion
 from sesac.envs.mtcm import TargetChaseEnv
 from sesac.envs.pam import PrecisionApproachEnv
 from sesac.envs.starts import STARTS, WINDS, ChaseStart, Start, StartRanges, start_ranges
+from sesac.missions import MISSIONS, MTCM, PAM, Mission
+from sesac.missions import mission as _mission
 from sesac.sim.simulation import InitialCondition, Weather
 
-ENV_IDS = {"pam": "sesac/PrecisionApproach-v0", "mtcm": "sesac/TargetChase-v0"}
+ENV_IDS = {m.name: m.env_id for m in MISSIONS.values()}
 """Mission name -> registered Gymnasium id."""
 
-_CONFIGS = {"pam": PamConfig, "mtcm": MtcmConfig}
-_FINAL = {"pam": PamCriterion(), "mtcm": MtcmCriterion()}
+_ENVS = {PAM: PrecisionApproachEnv, MTCM: TargetChaseEnv}
+_CONFIGS = {PAM: PamConfig, MTCM: MtcmConfig}
+_FINAL = {PAM: PamCriterion(), MTCM: MtcmCriterion()}
+"""What each mission selects here: its environment class, its config class, its final goal."""
 
 
-def _check_mission(mission: str) -> None:
-    if mission not in ENV_IDS:
-        raise ValueError(f"unknown mission {mission!r}; choose one of {', '.join(ENV_IDS)}")
-
-
-def default_config(mission: str, **overrides) -> FlightConfig:
+def default_config(mission: str | Mission, **overrides) -> FlightConfig:
     """The mission's configuration with some fields replaced, e.g. ``agent_hz=10``.
 
     Besides the config's own fields (:class:`PamConfig`, :class:`MtcmConfig`), it takes the
@@ -34,26 +33,24 @@ def default_config(mission: str, **overrides) -> FlightConfig:
     and ``starts`` and ``wind`` by name (``starts="randomized"``, ``wind="light"``; see
     :func:`start_ranges`) or ``starts`` as :class:`StartRanges`.
     """
-    _check_mission(mission)
-    return config_with(_CONFIGS[mission], **overrides)
+    return config_with(_CONFIGS[_mission(mission)], **overrides)
 
 
-def final_criterion(mission: str) -> PamCriterion | MtcmCriterion:
+def final_criterion(mission: str | Mission) -> PamCriterion | MtcmCriterion:
     """The paper's final goal of the mission."""
-    _check_mission(mission)
-    return _FINAL[mission]
+    return _FINAL[_mission(mission)]
 
 
-def make(mission: str, **overrides) -> gym.Env:
+def make(mission: str | Mission, **overrides) -> gym.Env:
     """Make a mission's registered environment (with Gymnasium's wrappers) from its name."""
-    return gym.make(ENV_IDS[mission] if mission in ENV_IDS else _check_mission(mission), config=default_config(mission, **overrides))
+    m = _mission(mission)
+    return gym.make(m.env_id, config=default_config(m, **overrides))
 
 
 def _register() -> None:
-    for mission, env_id in ENV_IDS.items():
-        if env_id not in gym.registry:
-            cls = PrecisionApproachEnv if mission == "pam" else TargetChaseEnv
-            gym.register(id=env_id, entry_point=f"{cls.__module__}:{cls.__name__}", disable_env_checker=False)
+    for m, cls in _ENVS.items():
+        if m.env_id not in gym.registry:
+            gym.register(id=m.env_id, entry_point=f"{cls.__module__}:{cls.__name__}", disable_env_checker=False)
 
 
 _register()

@@ -10,6 +10,7 @@ from sesac.envs.criteria import MtcmCriterion, PamCriterion
 from sesac.envs.observation import check_angle_encoding, check_distance_encoding
 from sesac.envs.rewards import PAM_OVERSHOOTS
 from sesac.envs.starts import ChaseStart, Start, StartRanges, start_ranges, with_wind
+from sesac.missions import MTCM, PAM
 from sesac.sim.simulation import InitialCondition
 
 
@@ -69,7 +70,7 @@ class FlightConfig:
 class PamConfig(FlightConfig):
     """Precision approach mission: reach a fixed point near the ground (the paper's §4.1.1)."""
 
-    mission_name: ClassVar[str] = "pam"
+    mission_name: ClassVar[str] = PAM.name
 
     target_distance_km: float = 7.8
     """horizontal distance from the start to the target, along the initial heading [km]"""
@@ -105,7 +106,7 @@ class PamConfig(FlightConfig):
 class MtcmConfig(FlightConfig):
     """Moving-target chasing mission: get and stay behind a circling aircraft (the paper's §4.1.2)."""
 
-    mission_name: ClassVar[str] = "mtcm"
+    mission_name: ClassVar[str] = MTCM.name
 
     max_time_s: float = 180.0
     """time limit of an episode [s] (about 1.2 laps of the target's circle)"""

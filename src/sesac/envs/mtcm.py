@@ -6,6 +6,7 @@ import math
 
 from sesac.envs.base import FlightEnv
 from sesac.envs.config import MtcmConfig
+from sesac.missions import MTCM
 from sesac.envs.rewards import MTCM_CONE_REWARD, distance_reward, in_chase_cone, los_reward
 from sesac.envs.target import CirclingTarget
 from sesac.sim.geometry import RelativeGeometry
@@ -54,7 +55,7 @@ class TargetChaseEnv(FlightEnv):
     """
 
     reward_terms = ("distance", "los", "cone", "failure")
-    mission = "mtcm"
+    mission = MTCM.name
 
     config_class = MtcmConfig
 

@@ -6,6 +6,7 @@ import math
 
 from sesac.envs.base import FlightEnv
 from sesac.envs.config import PamConfig
+from sesac.missions import PAM
 from sesac.envs.rewards import PAM_SUCCESS_REWARD, distance_reward, failure_reason, pam_success, passed_target
 from sesac.envs.target import FixedTarget
 from sesac.sim.geometry import RelativeGeometry, segment_closest_distance
@@ -54,7 +55,7 @@ class PrecisionApproachEnv(FlightEnv):
     """
 
     reward_terms = ("distance", "success", "failure")
-    mission = "pam"
+    mission = PAM.name
 
     config_class = PamConfig
 

@@ -17,6 +17,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from sesac.missions import MTCM, PAM, Mission
+from sesac.missions import mission as _mission
 from sesac.sim.simulation import FT_TO_M, Weather
 
 Span = tuple[float, float]
@@ -174,13 +176,13 @@ class StartRanges:
 
 
 _RANDOMIZED = {
-    "pam": StartRanges(
+    PAM: StartRanges(
         altitude_ft=(20_000.0, 30_000.0),
         true_airspeed_kts=(260.0, 340.0),
         heading_offset_deg=(-20.0, 20.0),
         target_distance_km=(6.5, 9.5),
     ),
-    "mtcm": StartRanges(
+    MTCM: StartRanges(
         altitude_ft=(20_000.0, 30_000.0),
         true_airspeed_kts=(260.0, 340.0),
         heading_offset_deg=(-20.0, 20.0),
@@ -202,7 +204,7 @@ WINDS = tuple(_WINDS)
 """Names of the weather distributions."""
 
 
-def start_ranges(mission: str, starts: str = "nominal", wind: str = "none") -> StartRanges:
+def start_ranges(mission: str | Mission, starts: str = "nominal", wind: str = "none") -> StartRanges:
     """A named start distribution of a mission, in a named weather.
 
     ``nominal``: the paper's start. ``randomized``: altitude 20–30 kft, 260–340 kt, ±20° off the
@@ -211,11 +213,10 @@ def start_ranges(mission: str, starts: str = "nominal", wind: str = "none") -> S
     ``light`` wind: up to 15 kt from anywhere, turbulence up to severity 3 (light);
     ``moderate``: 10–30 kt, severity 3–4.
     """
-    if mission not in _RANDOMIZED:
-        raise ValueError(f"unknown mission {mission!r}; choose one of {', '.join(_RANDOMIZED)}")
+    randomized = _RANDOMIZED[_mission(mission)]
     if starts not in STARTS:
         raise ValueError(f"unknown starts {starts!r}; choose one of {', '.join(STARTS)}")
-    return with_wind(_RANDOMIZED[mission] if starts == "randomized" else StartRanges(), wind)
+    return with_wind(randomized if starts == "randomized" else StartRanges(), wind)
 
 
 def with_wind(ranges: StartRanges, wind: str) -> StartRanges:

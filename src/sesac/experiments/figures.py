@@ -19,6 +19,8 @@ import numpy as np
 import pandas as pd
 
 from sesac.config import SUCCESS_SCORE
+from sesac.missions import Mission
+from sesac.missions import mission as _mission
 from sesac.run_folder import trajectory_files
 
 DEFAULT_WINDOW = 50
@@ -107,7 +109,7 @@ def plot_scores(
 
 def plot_curriculum(
     runs: Sequence[pd.DataFrame],
-    mission: str,
+    mission: str | Mission,
     path: str | Path,
     *,
     window: int = DEFAULT_WINDOW,
@@ -119,6 +121,7 @@ def plot_curriculum(
     PAM's criterion is the target radius; MTCM's the distance (right axis) and the AA/HCA
     limit (a third axis further right).
     """
+    m = _mission(mission)
     plt = _pyplot()
     runs = [df for df in runs if len(df)]
     n = max(1, len(runs))
@@ -132,7 +135,7 @@ def plot_curriculum(
         seed = seeds[i] if seeds is not None else i
         ax.set_title(f"seed {seed}", fontsize=9)
         right = ax.twinx()
-        if mission == "pam":
+        if m.fixed_target:
             right.plot(episodes, df["crit_radius_km"].to_numpy(dtype=float), color="tab:red", label="target radius")
             right.set_ylabel("target radius [km]", color="tab:red")
         else:
@@ -147,7 +150,7 @@ def plot_curriculum(
             third.set_ylabel("AA & HCA limit [deg]", color="tab:orange")
         ax.grid(alpha=0.3)
     axes[-1, 0].set_xlabel("episode")
-    fig.suptitle(title or f"SeSAC on {mission.upper()}: score and curriculum")
+    fig.suptitle(title or f"SeSAC on {m.name.upper()}: score and curriculum")
     return _save(fig, path)
 
 
@@ -181,7 +184,7 @@ def plot_trajectories(run_dir: str | Path, path: str | Path, *, stages: int = 6,
 def _stage_title(traj) -> str:
     """Episode (1-based), score, outcome and the criterion in force."""
     outcome = "success" if traj.is_success else "no success"
-    if traj.mission == "pam":
+    if _mission(traj.mission).fixed_target:
         crit = f"radius {traj.crit_radius_km:.1f} km"
     else:
         crit = f"{traj.crit_distance_km:.1f} km, {traj.crit_angle_deg:.0f} deg"

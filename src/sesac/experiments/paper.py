@@ -9,6 +9,9 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+from sesac.missions import MTCM, PAM, Mission
+from sesac.missions import mission as _mission
+
 PAPER_EPISODES = 3000
 """Episodes per run in the paper."""
 
@@ -52,15 +55,13 @@ MTCM_ROWS: tuple[PaperRow, ...] = (
     PaperRow("sesac", "final goal", -391.14, 927.32, 505.99, 2308, 660, True, final_goal_episode=627),
 )
 
-PAPER_TABLES: dict[str, tuple[PaperRow, ...]] = {"pam": PAM_ROWS, "mtcm": MTCM_ROWS}
-
-TABLE_NUMBER: dict[str, int] = {"pam": 5, "mtcm": 6}
-"""Table number of each mission in the paper."""
+PAPER_TABLES: dict[Mission, tuple[PaperRow, ...]] = {PAM: PAM_ROWS, MTCM: MTCM_ROWS}
+"""Each mission's table in the paper (its number: :attr:`Mission.table <sesac.missions.Mission.table>`)."""
 
 
-def paper_row(mission: str, method: str, split: str = "entire") -> PaperRow | None:
+def paper_row(mission: str | Mission, method: str, split: str = "entire") -> PaperRow | None:
     """The paper's row for ``method`` (and ``split``) in ``mission``'s table, or None."""
-    for row in PAPER_TABLES[mission]:
+    for row in PAPER_TABLES[_mission(mission)]:
         if row.method == method and row.split == split:
             return row
     return None

@@ -33,11 +33,11 @@ from sesac.checks import check_out_dir, require
 from sesac.config import CURRICULUM_METHODS, METHODS, MISSIONS, SUCCESS_SCORE
 from sesac.experiments import figures
 from sesac.experiments.layout import SCRIPTED_DIR, GridError, check_run_identity, discover_runs, read_grid_file, run_dir
-from sesac.experiments.paper import PAPER_EPISODES, TABLE_NUMBER, paper_row
+from sesac.experiments.paper import PAPER_EPISODES, paper_row
 from sesac.metrics import DEFAULT_RESAMPLES, SPLIT_ENTIRE, SPLIT_FINAL, Interval, SplitMetrics, bootstrap_ci, split_metrics
+from sesac.missions import mission as _mission
 from sesac.run_folder import CONFIG_FILE, EPISODES_FILE, SUMMARY_FILE, config_value, is_finished, read_config, read_episodes
 
-MISSION_TITLES = {"pam": "PAM (precision approach)", "mtcm": "MTCM (moving-target chase)"}
 METHOD_LABELS = {"ppo": "PPO", "sac": "SAC", "sac-p": "SAC-P", "sac-pc": "SAC-PC", "sesac": "SeSAC", "sesac-plus": "SeSAC+", "sesac-plus2": "SeSAC+2",
                  "sesac-plus3": "SeSAC+3", "sesac-plus4": "SeSAC+4", "sesac-plus5": "SeSAC+5",
                  "sesac-plus6": "SeSAC+6"}
@@ -257,7 +257,7 @@ def _rng(args: ReportArgs, *key: str) -> np.random.Generator:
 
 def build_rows(mr: MissionRuns, args: ReportArgs) -> list[dict]:
     """The rows of one mission's table (per seed, mean over seeds, paper, scripted pilot)."""
-    table = TABLE_NUMBER[mr.mission]
+    table = _mission(mr.mission).table
     rows: list[dict] = []
     base = {"mission": mr.mission, "table": table}
     for method in mr.methods():
@@ -410,9 +410,9 @@ def _successes_cell(row: dict) -> str:
 
 def render_markdown(mr: MissionRuns, rows: list[dict], args: ReportArgs) -> str:
     """One mission's table as Markdown: summary (ours beside the paper's), per seed, run status."""
-    table = TABLE_NUMBER[mr.mission]
+    m = _mission(mr.mission)
     n_expected = mr.expected_episodes
-    lines = [f"## Table {table}: {MISSION_TITLES[mr.mission]}", ""]
+    lines = [f"## Table {m.table}: {m.title}", ""]
     lines.append(
         f"Ours: mean over seeds, with the {100 * args.confidence:g}% percentile-bootstrap interval of the mean "
         f"in brackets ({args.resamples} resamples; none with a single seed, where it is degenerate). "
@@ -440,7 +440,7 @@ def render_markdown(mr: MissionRuns, rows: list[dict], args: ReportArgs) -> str:
         lines.append("| " + " | ".join(cells) + " |")
     seed_rows = [r for r in rows if r["source"] == "seed"]
     if seed_rows:
-        lines += ["", f"### Table {table}, per seed", ""]
+        lines += ["", f"### Table {m.table}, per seed", ""]
         lines.append(
             "| method | seed | status | episodes | min score | max score | mean score | successes "
             "| score ≥ R_s | first convergent episode | final goal from episode |"
@@ -535,17 +535,17 @@ def write_figures(mr: MissionRuns, out: Path, args: ReportArgs) -> list[Path]:
     used = [r for r in mr.runs if r.status == "finished" or (args.include_unfinished and r.status == "unfinished")]
     if not used:
         return []
-    fig_no = {"pam": (8, 9, 10), "mtcm": (11, 12, 13)}[mr.mission]
-    title = MISSION_TITLES[mr.mission]
+    m = _mission(mr.mission)
+    fig_no, title = m.figures, m.title
     written = []
     by_method = {m: [r.episodes for r in used if r.method == m] for m in mr.methods()}
     by_method = {m: dfs for m, dfs in by_method.items() if dfs}
     written.append(
         figures.plot_scores(
             by_method,
-            out / f"fig_scores_{mr.mission}.png",
+            out / m.figure_file("scores"),
             window=args.window,
-            title=f"Figure {fig_no[0]}: score per episode, {title}",
+            title=f"Figure {fig_no.scores}: score per episode, {title}",
         )
     )
     sesac = [r for r in used if r.method == "sesac"]
@@ -554,18 +554,18 @@ def write_figures(mr: MissionRuns, out: Path, args: ReportArgs) -> list[Path]:
             figures.plot_curriculum(
                 [r.episodes for r in sesac],
                 mr.mission,
-                out / f"fig_curriculum_{mr.mission}.png",
+                out / m.figure_file("curriculum"),
                 window=args.window,
                 seeds=[r.seed for r in sesac],
-                title=f"Figure {fig_no[1]}: SeSAC's score and curriculum, {title}",
+                title=f"Figure {fig_no.curriculum}: SeSAC's score and curriculum, {title}",
             )
         )
         for r in sesac:
             path = figures.plot_trajectories(
                 r.path,
-                out / f"fig_trajectories_{mr.mission}_seed{r.seed}.png",
+                out / m.figure_file("trajectories", r.seed),
                 stages=args.stages,
-                title=f"Figure {fig_no[2]}: SeSAC's trajectories during training, {title}, seed {r.seed}",
+                title=f"Figure {fig_no.trajectories}: SeSAC's trajectories during training, {title}, seed {r.seed}",
             )
             if path is not None:
                 written.append(path)
@@ -583,7 +583,7 @@ def write_report(args: ReportArgs) -> tuple[Path, dict[str, MissionRuns]]:
     page = [f"# Report of {args.dir}", ""]
     for mission, mr in grid.items():
         rows = build_rows(mr, args)
-        stem = f"table{TABLE_NUMBER[mission]}_{mission}"
+        stem = _mission(mission).table_stem
         table = pd.DataFrame(rows, columns=CSV_COLUMNS)
         # Nullable integers, so that a column with blanks still prints 3 rather than 3.0.
         table = table.astype({c: "Int64" for c in INT_COLUMNS})

@@ -7,6 +7,7 @@ from pathlib import Path
 
 import numpy as np
 
+from sesac.missions import mission
 from sesac.viz.trajectory import Trajectory
 
 _EARTH_R_M = 6_371_000.0
@@ -38,7 +39,7 @@ def acmi_text(
         "0,DataSource=sesac (JSBSim)",
     ]
     rpy = traj.agent_rpy_deg
-    fixed_target = traj.mission == "pam"
+    fixed_target = mission(traj.mission).fixed_target
     for k, t in enumerate(np.asarray(traj.t_s, dtype=float)):
         lines.append(f"#{t:.2f}")
         e, n, u = (float(x) for x in traj.agent_enu_m[k])

@@ -8,7 +8,7 @@ from pathlib import Path
 
 import numpy as np
 
-MISSIONS = ("pam", "mtcm")
+from sesac.missions import mission
 
 
 @dataclass
@@ -16,6 +16,7 @@ class Trajectory:
     """Positions of the agent and the target over one episode, east-north-up metres."""
 
     mission: str
+    """the mission's name (a key of :data:`sesac.missions.MISSIONS`)"""
     t_s: np.ndarray
     agent_enu_m: np.ndarray
     target_enu_m: np.ndarray
@@ -113,7 +114,7 @@ def draw_trajectory(ax, traj: Trajectory, *, title: str | None = None) -> None:
     # The ground track helps the eye place the path in depth.
     ax.plot(a[:, 0], a[:, 1], np.zeros(len(a)), color="tab:blue", linewidth=0.6, alpha=0.35, linestyle="--")
     ax.scatter(*a[0], color="tab:blue", marker="o", s=12)
-    if traj.mission == "pam":
+    if mission(traj.mission).fixed_target:
         ax.scatter(*t[-1], color="tab:red", marker="x", s=30, label="target")
         if math.isfinite(traj.crit_radius_km):
             _sphere(ax, t[-1], traj.crit_radius_km)
