@@ -124,7 +124,9 @@ CASES = [
     (["bench", "learner", "--seconds", "0"], "--seconds", "positive"),
     (["bench", "env", "--json-out", DIR], "--json-out", "is a folder"),
     (["bench", "env", "--json-out", f"{FILE}/x.json"], "--json-out", "is a file"),
-    (["bench", "fast"], "{env,learner}", "env, learner"),
+    (["bench", "fast"], "{env,learner,competence}", "env, learner, competence"),
+    (["bench", "competence", "--peers", "ppo"], "--peers", "sb3-sac, sbx-sac"),
+    (["bench", "competence", "--out", f"{FILE}/competence.json"], "--out", "is a file"),
 ]
 
 

@@ -21,7 +21,7 @@ LAYERS: tuple[tuple[str, ...], ...] = (
     ("sesac.agents", "sesac.pilots"),
     ("sesac.curriculum", "sesac.metrics", "sesac.rollout", "sesac.run_folder", "sesac.suites"),
     ("sesac.training", "sesac.evaluation", "sesac.fly"),
-    ("sesac.bench", "sesac.bench_learner", "sesac.experiments"),
+    ("sesac.bench", "sesac.bench_competence", "sesac.bench_learner", "sesac.experiments"),
     ("sesac.cli",),
 )
 """Lowest first. A module belongs to the layer of its longest listed prefix."""

@@ -17,6 +17,7 @@ from typing import Literal
 import numpy as np
 import tyro
 
+from sesac.bench_competence import CompetenceArgs, competence_cli
 from sesac.checks import check_out_file, finite, require
 
 
@@ -101,12 +102,12 @@ def bench_env(mission: str = "pam", steps: int = 20_000, rounds: int = 3, seed: 
 
 @dataclass(frozen=True)
 class BenchArgs:
-    """Measure the environment (env) or the learner (learner)."""
+    """Measure the environment (env), the learner (learner), or env steps to competence beside peers (competence)."""
 
-    which: tyro.conf.Positional[Literal["env", "learner"]]
+    which: tyro.conf.Positional[Literal["env", "learner", "competence"]]
     """What to measure."""
     mission: Literal["pam", "mtcm"] = "pam"
-    """Mission of the environment benchmark."""
+    """Mission of the environment and competence benchmarks."""
     steps: int = 20_000
     """Agent steps per round of the environment benchmark."""
     rounds: int = 3
@@ -117,6 +118,8 @@ class BenchArgs:
     """Learner benchmark: also time a 3-episode PAM training run (env steps/s; it takes 20-60 s of the budget)."""
     json_out: Path | None = None
     """Also write the result as JSON here."""
+    competence: tyro.conf.OmitArgPrefixes[CompetenceArgs] = CompetenceArgs()
+    """Options of the competence benchmark (sesac.bench_competence)."""
 
     def __post_init__(self) -> None:
         """Range checks, each a one-line ValueError naming the option (sesac.checks)."""
@@ -128,10 +131,15 @@ class BenchArgs:
         """Checks that need the file system; ``sesac bench`` runs them first."""
         if self.json_out is not None:
             check_out_file(self.json_out, "--json-out")
+        if self.which == "competence":
+            self.competence.validate(self.mission)
 
 
 def bench_cli(args: BenchArgs) -> int:
     """Run ``sesac bench``, print the figures, optionally write them as JSON."""
+    if args.which == "competence":
+        competence_cli(args.competence, args.mission)
+        return 0
     if args.which == "env":
         result = bench_env(args.mission, args.steps, args.rounds)
         print(
