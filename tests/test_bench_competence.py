@@ -144,7 +144,7 @@ def test_json_markdown_and_resume(tmp_path):
     out = tmp_path / "pam-competence.json"
     ours = _run_folder(tmp_path / "ours" / "seed3", seed=3)
     args = bc.CompetenceArgs(peers="sb3-sac,sbx-tqc", seeds="0,1", max_env_steps=500, out=out,
-                             ours=str(tmp_path / "ours"), bare_env_steps=20)
+                             ours=f"plus6={tmp_path / 'ours'}", bare_env_steps=20)
     calls: list = []
     bc.competence_cli(args, "pam", runner=_fake_runner(calls))
     assert calls == [("sb3-sac", 0), ("sb3-sac", 1), ("sbx-tqc", 0), ("sbx-tqc", 1)]
@@ -155,9 +155,9 @@ def test_json_markdown_and_resume(tmp_path):
     assert inv["bare_env"]["steps"] == 20 and inv["bare_env"]["env_steps_per_s"] > 0
     assert inv["machine"]["cores"] >= 1 and set(bc.VERSIONED) <= set(inv["versions"])
     assert len(results["runs"]) == 5
-    assert {(r["peer"], r["seed"]) for r in results["runs"]} >= {("ours:sesac-plus6", 3)}
+    assert {(r["peer"], r["seed"]) for r in results["runs"]} >= {("ours:plus6", 3)}
     md = out.with_suffix(".md").read_text()
-    assert "| sb3-sac | 1 | not competent by the cap |" in md and "| ours:sesac-plus6 | 3 | not competent by the cap |" in md
+    assert "| sb3-sac | 1 | not competent by the cap |" in md and "| ours:plus6 | 3 | not competent by the cap |" in md
     assert md.count("\n| sbx-tqc |") == 2 + 1  # two runs, one summary line
 
     # A crashed run is tried again, the finished ones are skipped, ours is read again (not doubled).

@@ -25,7 +25,7 @@ Each (peer, seed) runs in its own single-threaded subprocess (:data:`sesac.threa
 episodes with a :class:`~sesac.competence.CompetenceTracker` and a callback ends ``learn`` after
 the episode that makes it competent, or at the cap of env steps.
 
-Ours is not retrained: ``--ours RUN_DIR,...`` reads each run folder's episodes.csv (competence by
+Ours is not retrained: ``--ours [LABEL=]RUN_DIR,...`` reads each run folder's episodes.csv (competence by
 :func:`~sesac.competence.competent_episode` on ``is_success`` and ``final_goal``; env steps and
 wall time from ``env_steps`` and ``wall_time_s`` at that episode).
 
@@ -247,8 +247,19 @@ def _run_dirs(path: Path) -> list[Path]:
     return found
 
 
-def read_ours(run_dir: Path, mission: str, max_env_steps: int, rule: CompetenceRule = CompetenceRule()) -> dict[str, Any]:
-    """One of our runs as a benchmark entry, from its episodes.csv and config.yaml.
+def _ours_items(text: str | None) -> list[tuple[str | None, Path]]:
+    """``--ours``: ``DIR`` or ``LABEL=DIR``, comma-separated."""
+    items = []
+    for item in _split(text or ""):
+        label, _, folder = item.rpartition("=")
+        items.append((label or None, Path(folder)))
+    return items
+
+
+def read_ours(run_dir: Path, mission: str, max_env_steps: int, rule: CompetenceRule = CompetenceRule(),
+              label: str | None = None) -> dict[str, Any]:
+    """One of our runs as a benchmark entry, from its episodes.csv and config.yaml; named
+    ``ours:<label>``, by default ``ours:<method of its config.yaml>``.
 
     Competence past the cap counts as "not competent by the cap", as it would for a peer; a log
     that ends before the cap without competence says so ("not competent in its log").
@@ -278,7 +289,7 @@ def read_ours(run_dir: Path, mission: str, max_env_steps: int, rule: CompetenceR
         last = int(within[-1]) if within.size else -1
         status = FINISHED[1] if env_steps[-1] >= max_env_steps else "not competent in its log"
     window = (success * final_goal)[max(0, last + 1 - rule.window): last + 1]
-    method = config.get("method", config.get("preset", "?"))
+    method = label or config.get("method", config.get("preset", "?"))
     return {
         "peer": f"ours:{method}",
         "seed": int(config.get("seed", -1)),
@@ -415,7 +426,7 @@ def markdown(results: dict[str, Any]) -> str:
         "| --- | ---: | --- | ---: | ---: | ---: | ---: | ---: | ---: | ---: |",
     ]
     for r in sorted(results["runs"], key=lambda r: (r["peer"], r["seed"], r.get("source") or "")):
-        day = r.get("invocation")
+        day = "its log" if r.get("source") else r.get("invocation")
         lines.append(
             f"| {r['peer']} | {r['seed']} | {r['status']} | {_num(r.get('env_steps_to_competence'))} "
             f"| {_num(r.get('wall_time_to_competence_s'), ',.1f')} | {_num(r.get('episodes'))} "
@@ -464,7 +475,7 @@ class CompetenceArgs:
     out: Path | None = None
     """The JSON to write or resume (its path must contain 'competence'); default results/bench-competence/<mission>-competence.json."""
     ours: str | None = None
-    """Our run folders to read (comma-separated; a folder of seed folders counts as each of them)."""
+    """Our run folders to read, comma-separated, each DIR or LABEL=DIR (named ours:LABEL; default: its config's method); a folder of seed folders counts as each of them."""
     bare_env_steps: int = 2000
     """Steps of random actions that time the bare env once per invocation."""
     run_timeout_s: float | None = None
@@ -492,8 +503,8 @@ class CompetenceArgs:
         existing = load_results(path)
         if existing is not None:
             check_compatible(existing, mission, self.max_env_steps)
-        for d in _split(self.ours or ""):
-            _run_dirs(Path(d))
+        for _, folder in _ours_items(self.ours):
+            _run_dirs(folder)
 
 
 def competence_cli(args: CompetenceArgs, mission: str,
@@ -511,9 +522,9 @@ def competence_cli(args: CompetenceArgs, mission: str,
         "bare_env": bare_env_speed(mission, args.bare_env_steps),
         "command": sys.argv[1:],
     })
-    for d in _split(args.ours or ""):
-        for run_dir in _run_dirs(Path(d)):
-            put_run(results, {**read_ours(run_dir, mission, args.max_env_steps), "invocation": invocation})
+    for label, folder in _ours_items(args.ours):
+        for run_dir in _run_dirs(folder):
+            put_run(results, {**read_ours(run_dir, mission, args.max_env_steps, label=label), "invocation": invocation})
     write_results(path, results)
     done = finished(results)
     for peer in _split(args.peers):
