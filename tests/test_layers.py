@@ -20,7 +20,7 @@ LAYERS: tuple[tuple[str, ...], ...] = (
     ("sesac.checks", "sesac.config"),  # the checks of --aircraft read the JSBSim data
     ("sesac.agents", "sesac.pilots"),
     ("sesac.curriculum", "sesac.metrics", "sesac.rollout", "sesac.run_folder", "sesac.suites"),
-    ("sesac.training", "sesac.evaluation", "sesac.fly"),
+    ("sesac.training", "sesac.evaluation", "sesac.fly", "sesac.pretrained"),
     ("sesac.bench", "sesac.bench_competence", "sesac.bench_learner", "sesac.experiments"),
     ("sesac.cli",),
 )

@@ -32,8 +32,9 @@ class FlyArgs:
 
     mission: Literal["pam", "mtcm"] = "pam"
     """Mission to fly."""
-    policy: Literal["random", "scripted"] = "scripted"
-    """Pilot: uniformly random actions, or the scripted pursuit pilot."""
+    policy: Literal["random", "scripted", "pretrained"] = "scripted"
+    """Pilot: uniformly random actions, the scripted pursuit pilot, or the trained policy that ships
+    with the package (sesac.pretrained: the recommended method's, its provenance printed)."""
     episodes: int = 1
     """Episodes to fly (the first one is drawn and written as a replay)."""
     seed: int = 0
@@ -88,11 +89,20 @@ def fly(args: FlyArgs) -> int:
 
         settings = fly_on_settings(m, settings, args.fly_on)
     env = sesac.envs.make(m, **settings)
-    pilot = make_pilot(m, args.policy, seed=args.seed)
+    if args.policy == "pretrained":
+        import sesac.pretrained
+
+        pilot = sesac.pretrained.load(m)
+        p = pilot.provenance
+        print(f"pretrained {m.name} policy: {p['method']}, seed {p['seed']}, commit {p['commit']} ({p['run']})")
+    else:
+        pilot = make_pilot(m, args.policy, seed=args.seed)
     out = args.out_dir
     out.mkdir(parents=True, exist_ok=True)
 
     def act(obs, info):
+        if args.policy == "pretrained":
+            return pilot(obs)
         return pilot.act(obs, info) if args.policy == "scripted" else pilot.act(obs)
 
     criterion = sesac.envs.final_criterion(m)
