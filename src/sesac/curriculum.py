@@ -19,7 +19,8 @@ from collections import deque
 from dataclasses import dataclass
 from typing import Any
 
-from sesac.config import SUCCESS_SCORE, CurriculumConfig
+from sesac.config import SUCCESS_SCORE, CurriculumConfig, MtcmCurriculumConfig
+from sesac.envs.config import MtcmConfig
 from sesac.envs.criteria import Criterion, MtcmCriterion, PamCriterion
 from sesac.hooks import EpisodeHook
 
@@ -78,6 +79,53 @@ class Schedule:
                 for i in range(max(n_d, n_a) + 1)
             )
         return cls(mission, levels, c.n_required, c.window)
+
+
+@dataclass(frozen=True)
+class HoldCurriculumConfig:
+    """The curriculum over the hold time T of the chase that holds (``MtcmConfig.hold_s``; not the
+    paper): T grows from ``initial_hold_s`` by ``hold_step_s`` a level up to the environment's
+    ``hold_s``, together with Table 4's distance and angle (the one with the fewest steps waits at
+    its final value), through the same Algorithm 2 (N successes a level)."""
+
+    initial_hold_s: float = 1.0
+    """The initial goal's hold time [s] (the paper's 5 steps at 5 Hz)."""
+    hold_step_s: float = 1.0
+    """The hold time's step per level [s] (1 s: 30 levels from 1 s to 30 s)."""
+
+
+def hold_schedule(env: MtcmConfig, cfg: MtcmCurriculumConfig = MtcmCurriculumConfig(),
+                  hold: HoldCurriculumConfig = HoldCurriculumConfig()) -> Schedule:
+    """The schedule of a hold-mode run: level i has Table 4's distance and angle of level i (``cfg``),
+    the hold time min(initial_hold_s + i·hold_step_s, env.hold_s) in agent steps and the band's
+    near edge ``env.hold_band_km[0]`` at every level; its final goal is ``env.hold_criterion``.
+
+    The final distance and angle of ``cfg`` must be the environment's band's far edge and angle."""
+    if env.hold_s is None:
+        raise ValueError("hold_schedule needs an environment in the hold mode (MtcmConfig.hold_s)")
+    CurriculumConfig(mtcm=cfg).for_mission("mtcm")  # N and the window, checked as for any run
+    final = env.hold_criterion
+    if (cfg.final_distance_km, cfg.final_angle_deg) != (final.distance_km, final.angle_deg):
+        raise ValueError(f"the curriculum's final distance and angle ({cfg.final_distance_km} km, {cfg.final_angle_deg} deg) "
+                         f"must be the hold band's far edge and the cone's angle ({final.distance_km} km, {final.angle_deg} deg)")
+    if not hold.hold_step_s > 0.0:
+        raise ValueError(f"hold_step_s must be positive, got {hold.hold_step_s!r}")
+    n_d = _n_steps(cfg.initial_distance_km, cfg.final_distance_km, cfg.distance_step_km)
+    n_a = _n_steps(cfg.initial_angle_deg, cfg.final_angle_deg, cfg.angle_step_deg)
+    n_h = _n_steps(env.hold_s, hold.initial_hold_s, hold.hold_step_s)
+    levels = []
+    for i in range(max(n_d, n_a, n_h) + 1):
+        hold_steps = (hold.initial_hold_s + min(i, n_h) * hold.hold_step_s) * env.agent_hz
+        if abs(hold_steps - round(hold_steps)) > 1e-6 or round(hold_steps) < 1:
+            raise ValueError(f"level {i}'s hold time is {hold_steps / env.agent_hz} s, not a whole number of "
+                             f"agent steps (1/{env.agent_hz} s): choose initial_hold_s and hold_step_s to fit")
+        levels.append(MtcmCriterion(
+            distance_km=round(cfg.initial_distance_km - min(i, n_d) * cfg.distance_step_km, _DECIMALS),
+            angle_deg=round(cfg.initial_angle_deg - min(i, n_a) * cfg.angle_step_deg, _DECIMALS),
+            hold_steps=int(round(hold_steps)),
+            min_distance_km=final.min_distance_km,
+        ))
+    return Schedule("mtcm", tuple(levels), cfg.n_required, cfg.window)
 
 
 class StepwiseCurriculum(EpisodeHook):

@@ -21,7 +21,8 @@ import numpy as np
 
 from sesac.agents.reward_scale import RewardScale
 from sesac.envs.criteria import MtcmCriterion
-from sesac.envs.rewards import MTCM_RELABEL_FIELDS, PAM_RELABEL_FIELDS, mtcm_relabel, pam_relabel
+from sesac.envs.rewards import (HOLD_RELABEL_FIELDS, MTCM_RELABEL_FIELDS, PAM_RELABEL_FIELDS, hold_relabel, mtcm_relabel,
+                                pam_relabel)
 
 
 class Relabeler(NamedTuple):
@@ -89,3 +90,37 @@ def for_mission(mission: str, hold_steps: int = MtcmCriterion.hold_steps, succes
     if mission == "mtcm":
         return Relabeler("mtcm", MTCM_RELABEL_FIELDS, int(hold_steps), bool(success_ends), reward, cone_reward)
     raise ValueError(f"no relabeling for mission {mission!r}")
+
+
+class HoldRelabeler(Relabeler):
+    """The judge of the chase that holds (``MtcmConfig.hold_s``): its steps' records
+    (:data:`~sesac.envs.rewards.HOLD_RELABEL_FIELDS`) judged under a criterion of any hold time up
+    to :attr:`history` steps, which is the longest hold the run's schedule asks for (its final goal).
+
+    Its criterion vector is (distance_km, angle_rad, min_distance_km, hold_steps). A judgement
+    reads ``history`` steps whatever the hold in force, and looks at the last ``hold_steps`` of them.
+    """
+
+    __slots__ = ()
+
+    def criterion_vector(self, criterion) -> np.ndarray:
+        """(distance_km, angle_rad, min_distance_km, hold_steps) as float32 (hold_steps at most the history)."""
+        if not 1 <= criterion.hold_steps <= self.history:
+            raise ValueError(f"the hold relabeler reads {self.history} steps, the criterion needs {criterion.hold_steps}: "
+                             "build it with the longest hold of the schedule (its final goal)")
+        return np.array([criterion.distance_km, math.radians(criterion.angle_deg), criterion.min_distance_km,
+                         criterion.hold_steps], np.float32)
+
+    def judge(self, history, valid, criterion, xp=np, scaled=False):
+        """(reward, terminated) of hold-mode steps (:func:`~sesac.envs.rewards.hold_relabel`)."""
+        scale, shaping = (self.reward.scale, self.reward.shaping) if scaled else (1.0, 1.0)
+        return hold_relabel(history, valid, criterion[0], criterion[1], criterion[2], criterion[3], xp, scale, shaping)
+
+
+def for_hold(hold_steps: int, reward: RewardScale = RewardScale()) -> HoldRelabeler:
+    """The relabeler of the hold mode: ``hold_steps``, the longest hold the run asks for in steps
+    (the final goal's, ``Schedule.levels[-1].hold_steps``: 150 at 30 s and 5 Hz); batches' rewards
+    scaled as ``reward`` says."""
+    if int(hold_steps) < 1:
+        raise ValueError(f"hold_steps must be at least 1, got {hold_steps!r}")
+    return HoldRelabeler("mtcm", HOLD_RELABEL_FIELDS, int(hold_steps), True, reward, "every")

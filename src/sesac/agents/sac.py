@@ -32,7 +32,7 @@ from sesac.agents import serialization
 from sesac.agents.checkpointing import core_checkpoint, core_restore
 from sesac.agents.cool_down import CoolDownAlpha
 from sesac.agents.networks import Actor, TwinCritic, make_actor, newest_frame_encoders, tanh_gaussian_sample
-from sesac.agents.relabel import Relabeler, for_mission
+from sesac.agents.relabel import Relabeler, for_hold, for_mission
 from sesac.agents.reward_scale import RewardScale
 from sesac.config import AgentConfig, NetworkConfig, SACConfig
 from sesac.envs.symmetry import Mirror, mirror_for
@@ -326,11 +326,13 @@ class SACLearner:
     ``learning_starts`` environment steps.
     ``success_ends``: whether the mission's success ends an episode (MTCM's environment option),
     which a relabeling learner's judgement follows, as it does ``cone_reward`` (MTCM's option).
+    ``hold_steps``: MTCM's hold mode is on (``MtcmConfig.hold_s``), its longest hold in agent
+    steps (the schedule's final goal's ``hold_steps``); the judge is then :func:`~sesac.agents.relabel.for_hold`.
     """
 
     def __init__(self, agent_cfg, obs_shape: tuple[int, int], action_dim: int, seed: int, *,
                  update_schedule: str = "episode", learning_starts: int = 1000, mission: str = "pam",
-                 success_ends: bool = True, cone_reward: str = "every") -> None:
+                 success_ends: bool = True, cone_reward: str = "every", hold_steps: int | None = None) -> None:
         sac_cfg = agent_cfg.sac
         self.cfg = agent_cfg
         self.update_schedule = update_schedule
@@ -357,6 +359,8 @@ class SACLearner:
         # positive episodes to log how many of them are successes now (positive_success_share).
         judge = (for_mission(mission, agent_cfg.curriculum.mtcm.hold_steps, success_ends, reward, cone_reward)
                  if sac_cfg.relabel or agent_cfg.positive_buffer else None)
+        if judge is not None and hold_steps is not None:  # the chase that holds (MtcmConfig.hold_s)
+            judge = for_hold(hold_steps, reward)
         self.judge = judge
         self.relabeler = judge if sac_cfg.relabel else None
         shape = dict(window=window, frame_dim=frame_dim, action_dim=action_dim)

@@ -122,8 +122,14 @@ class FlightEnv(gym.Env):
     def _mission_step(
         self, previous: RelativeGeometry, geometry: RelativeGeometry, previous_pos: tuple, state: AircraftState
     ) -> tuple[dict[str, float], bool, str]:
-        """Return (reward terms, success, failure reason) of one agent step."""
+        """Return (reward terms, success, failure reason) of one agent step.
+
+        A failure returned here is never spared by a success, and the mission sets its
+        ``terms["failure"]`` itself; the shared failures (:meth:`_failure_reason`) are the base's."""
         raise NotImplementedError
+
+    def _step_info(self, info: dict[str, Any], diverged: bool) -> None:
+        """Add a mission's own entries to a step's ``info`` (``diverged``: the step was not flown)."""
 
     def _failure_reason(self, state: AircraftState, geometry: RelativeGeometry) -> str:
         """"ground" below the altitude floor, "overshoot" when AA > 90°, else "" (a mission may read
@@ -248,6 +254,7 @@ class FlightEnv(gym.Env):
         info = self._info(state, geometry)
         for name, value in terms.items():
             info["reward/" + name] = value
+        self._step_info(info, diverged)
         record = self._relabel_record(previous_geometry, geometry, terms, bool(would_fail), diverged)
         if record is not None:
             info["relabel"] = record

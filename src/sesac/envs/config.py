@@ -133,6 +133,17 @@ class MtcmConfig(FlightConfig):
     """"every": +100 on every step in the cone (the paper's); "streak": +100 a cone step, and a
     step that breaks a streak short of success takes its +100s back, so that only a completed
     streak pays (a variant, not the paper: against farming the cone; needs success_ends)"""
+    hold_s: float | None = None
+    """None: the paper's success (hold_steps cone steps in a row). A value [s]: the chase that
+    holds (not the paper): success after hold_s seconds in a row in the cone and the range band
+    hold_band_km, a collision failure, and a reward for holding (TargetChaseEnv's docstring); a
+    whole number of agent steps"""
+    hold_band_km: tuple[float, float] = (0.3, 2.4)
+    """with hold_s: the range band (near, far) [km] a hold step needs, near <= D < far; far is the
+    cone's range (the final goal's distance_km)"""
+    hold_collision_km: float = 0.15
+    """with hold_s: a closest approach along the step under this range [km] is the failure
+    "collision" (the paper's mode has none)"""
 
     @property
     def nominal_start(self) -> ChaseStart:
@@ -166,6 +177,34 @@ class MtcmConfig(FlightConfig):
             raise ValueError("cone_reward='streak' needs success_ends=True (a streak that never ends has no success to keep)")
         if not self.starts.fixed:
             self.starts.check(self.nominal_start, self.altitude_floor_km)
+        if self.hold_s is not None:
+            self._check_hold()
+
+    def _check_hold(self) -> None:
+        band = tuple(float(x) for x in self.hold_band_km)
+        if len(band) != 2 or not 0.0 <= band[0] < band[1]:
+            raise ValueError(f"hold_band_km must be (near, far) with 0 <= near < far, got {self.hold_band_km!r}")
+        object.__setattr__(self, "hold_band_km", band)  # a list (read back from YAML) becomes a tuple
+        steps = self.hold_s * self.agent_hz
+        if not (self.hold_s > 0.0 and abs(steps - round(steps)) < 1e-9):
+            raise ValueError(f"hold_s must be a positive whole number of agent steps (1/{self.agent_hz} s), got {self.hold_s!r}")
+        if not self.hold_collision_km >= 0.0:
+            raise ValueError(f"hold_collision_km must be non-negative, got {self.hold_collision_km!r}")
+        if not self.success_ends or self.cone_reward != "every":
+            raise ValueError("hold_s needs success_ends=True and cone_reward='every' (the hold pays its own reward)")
+        if self.criterion != MtcmCriterion():
+            raise ValueError("with hold_s the initial criterion is hold_criterion (hold_s, hold_band_km); "
+                             "give another one through set_criterion or reset options, not criterion=")
+
+    @property
+    def hold_criterion(self) -> MtcmCriterion | None:
+        """The hold mode's final goal, in force at the start: the cone's angle, the band
+        hold_band_km, hold_s in agent steps (None in the paper's mode)."""
+        if self.hold_s is None:
+            return None
+        near, far = self.hold_band_km
+        return MtcmCriterion(distance_km=far, angle_deg=self.criterion.angle_deg,
+                             hold_steps=int(round(self.hold_s * self.agent_hz)), min_distance_km=near)
 
 
 def config_with(cls: type[FlightConfig], **overrides) -> FlightConfig:

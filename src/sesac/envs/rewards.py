@@ -140,3 +140,67 @@ def mtcm_relabel(history, valid, distance_km, angle_rad, xp=np, success_ends=Tru
     else:
         reward = scale * (shaping_scale * (now[..., 0] + now[..., 1]) + (cone + xp.where(fail, FAILURE_REWARD, 0.0)))
     return reward, (success | fail) if success_ends else fail
+
+
+# --- the chase that holds (MtcmConfig.hold_s; not the paper) -------------------------------------
+
+HOLD_SCORE = 100.0 * 5
+"""What a whole hold pays: each hold step earns HOLD_SCORE / hold_steps, so that a success scores
+about R_s's 500 at every hold time, as the paper's five +100 cone steps do (a fixed reward per step
+would put a 1 s hold at a few points and a 30 s hold far above R_s, and the algorithms' test
+score >= R_s, their positive buffer and their curriculum would read nothing of the hold)."""
+
+
+def in_hold_band(distance_km: float, aa_rad: float, hca_rad: float, criterion: MtcmCriterion) -> bool:
+    """The hold mode's per-step test: the cone (AA, HCA < a) and the band min_distance_km <= D < d."""
+    limit = math.radians(criterion.angle_deg)
+    return criterion.min_distance_km <= distance_km < criterion.distance_km and aa_rad < limit and hca_rad < limit
+
+
+def hold_step_reward(criterion: MtcmCriterion) -> float:
+    """The reward of one hold step under ``criterion``: HOLD_SCORE / hold_steps."""
+    return HOLD_SCORE / criterion.hold_steps
+
+
+def hold_distance_reward(previous_distance_km: float, distance_km: float, far_km: float) -> float:
+    """The closing reward of the hold mode: D_{t−1} − D_t with D clipped below at the band's far edge,
+    max(D_{t−1}, far) − max(D_t, far), so closing from outside pays up to the far edge, closing inside
+    the band pays nothing, and backing out costs what closing in paid (a potential, −max(D, far))."""
+    return max(previous_distance_km, far_km) - max(distance_km, far_km)
+
+
+HOLD_RELABEL_FIELDS = ("previous_distance_km", "distance_km", "los_reward", "aa_rad", "hca_rad", "fails", "collides")
+"""What a hold-mode step records (``info["relabel"]``, in this order): D before and after the step
+(both D before it for a diverged step, whose AA is then infinite: never in the cone), its
+line-of-sight reward, AA and HCA after it, 1.0 when it fails (ground, overshoot, collision,
+divergence) unless it is a success, and 1.0 when it collides (never a hold step, never spared).
+The hold streak is rebuilt from the last hold_steps records, up to the relabeler's history."""
+
+
+def hold_relabel(history, valid, far_km, angle_rad, near_km, hold_steps, xp=np, scale=1.0, shaping_scale=1.0):
+    """(reward, terminated) of hold-mode steps under the criterion (far_km, angle_rad, near_km,
+    hold_steps).
+
+    ``history[..., j, k]``: field k of :data:`HOLD_RELABEL_FIELDS` of the step and the H − 1 steps
+    before it, oldest first (H, the relabeler's history, at least ``hold_steps``); ``valid[..., j]``
+    False before the episode's start. As the environment: a hold step (in cone and band, no
+    collision) earns HOLD_SCORE / hold_steps; success (the episode's end) once the last hold_steps
+    steps are all hold steps; −100 and the end for a failing step that is no success; the closing
+    reward clipped at far_km. ``scale`` and ``shaping_scale``: as :func:`pam_relabel`'s.
+    """
+    prev, dist = history[..., 0], history[..., 1]
+    inside = ((dist >= near_km) & (dist < far_km) & (history[..., 3] < angle_rad) & (history[..., 4] < angle_rad)
+              & (history[..., 6] < 0.5) & valid)
+    n = history.shape[-2]
+    recent = xp.arange(n) >= n - hold_steps  # the last hold_steps steps
+    success = xp.all(inside | ~recent, axis=-1)
+    now = history[..., -1, :]
+    fail = (now[..., 5] > 0.5) & ~success
+    hold = xp.where(inside[..., -1], HOLD_SCORE / hold_steps, 0.0)
+    shaping = xp.maximum(prev[..., -1], far_km) - xp.maximum(dist[..., -1], far_km) + now[..., 2]
+    failure = xp.where(fail, FAILURE_REWARD, 0.0)
+    if scale == 1.0 and shaping_scale == 1.0:
+        reward = shaping + hold + failure  # the environment's order of the terms
+    else:
+        reward = scale * (shaping_scale * shaping + (hold + failure))
+    return reward, success | fail
