@@ -58,6 +58,12 @@ class PursuitPilot:
     For PAM the aim point is the target. For MTCM it is a point ``lead_behind_km`` behind the
     target along the line of sight and ``lead_above_km`` above it, and the throttle holds the
     speed near ``chase_speed_mps`` so the agent does not overtake.
+
+    With ``hold_range_km`` (for MTCM's hold mode, ``MtcmConfig.hold_s``) the speed to hold is
+    instead the target's own (from ``info["target_enu_m"]`` and ``info["sim_time_s"]`` of
+    successive steps) plus ``hold_gain_mps_per_km`` per km beyond ``hold_range_km`` (bounded by
+    ``hold_speed_margin_mps``), so that the pilot trails the target at that range, in the band,
+    instead of closing through it.
     """
 
     def __init__(
@@ -72,6 +78,9 @@ class PursuitPilot:
         track_steering: bool = True,
         angle_encoding: str = "raw",
         distance_encoding: str = "linear",
+        hold_range_km: float | None = None,
+        hold_gain_mps_per_km: float = 60.0,
+        hold_speed_margin_mps: float = 60.0,
     ) -> None:
         if mission not in ("pam", "mtcm"):
             raise ValueError(f"unknown mission {mission!r}; choose pam or mtcm")
@@ -84,12 +93,19 @@ class PursuitPilot:
         self.track_steering = track_steering
         self.angle_encoding = angle_encoding  # the observation's (sesac.envs.observation.ANGLE_ENCODINGS)
         self.distance_encoding = distance_encoding  # (sesac.envs.observation.DISTANCE_ENCODINGS)
+        if hold_range_km is not None and mission != "mtcm":
+            raise ValueError("hold_range_km is for MTCM's hold mode")
+        self.hold_range_km = hold_range_km
+        self.hold_gain_mps_per_km = hold_gain_mps_per_km
+        self.hold_speed_margin_mps = hold_speed_margin_mps
         self.reset()
 
     def reset(self) -> None:
         """Forget the target track of the previous episode."""
         self._last_target = None
         self._target_velocity = None
+        self._last_time_s = None
+        self._target_speed_mps = None
 
     def act(self, obs: np.ndarray, info: dict | None = None) -> np.ndarray:
         """The action for the newest frame of ``obs``.
@@ -107,9 +123,13 @@ class PursuitPilot:
         dx, dy, dz = (float(f[_I[k]]) * DISTANCE_SCALE_KM for k in ("Dx", "Dy", "Dz"))
         if self.mission == "mtcm" and info is not None and "target_enu_m" in info:
             position = np.asarray(info["target_enu_m"], dtype=float)
+            time_s = info.get("sim_time_s")
             if self._last_target is not None and not np.array_equal(position, self._last_target):
                 self._target_velocity = position - self._last_target
+                if time_s is not None and self._last_time_s is not None and time_s > self._last_time_s:
+                    self._target_speed_mps = float(np.linalg.norm(self._target_velocity)) / (time_s - self._last_time_s)
             self._last_target = position
+            self._last_time_s = time_s
         if self.mission == "mtcm" and self._target_velocity is not None:
             tv = self._target_velocity
             speed = math.hypot(tv[0], tv[1])
@@ -143,8 +163,17 @@ class PursuitPilot:
         throttle = self.throttle
         if self.mission == "mtcm":
             speed = math.sqrt(u * u + v * v + w * w)
-            throttle = min(0.49, max(0.0, 0.3 + 0.02 * (self.chase_speed_mps - speed)))
+            throttle = min(0.49, max(0.0, 0.3 + 0.02 * (self._speed_to_hold(f) - speed)))
         return np.array([aileron, elevator, throttle, 0.0], dtype=np.float32)
+
+
+    def _speed_to_hold(self, frame) -> float:
+        """``chase_speed_mps``; in the hold mode, the target's speed corrected toward ``hold_range_km``."""
+        if self.hold_range_km is None or self._target_speed_mps is None:
+            return self.chase_speed_mps
+        excess_km = float(frame[_I["D"]]) * DISTANCE_SCALE_KM - self.hold_range_km
+        margin = self.hold_speed_margin_mps
+        return self._target_speed_mps + _clip(self.hold_gain_mps_per_km * excess_km, margin)
 
 
 def make_pilot(mission: str, policy: str, seed: int = 0):
