@@ -52,6 +52,32 @@ class PursuitGains:
     """elevator per rad/s of pitch rate"""
 
 
+@dataclass(frozen=True)
+class HoldTrail:
+    """How the pursuit pilot trails the target in MTCM's hold mode (``PursuitPilot(hold=...)``).
+
+    On the default 3 km circle a trailer at range R sits about atan(R / 3 km) off the target's
+    course, so the 12° cone allows R up to about 0.63 km: the trail range is 0.45 km, inside the
+    0.3 km band edge's margin and the cone's."""
+
+    range_km: float = 0.45
+    """the range to trail at [km]"""
+    above_km: float = 0.03
+    """the aim point's height above the target [km] (more would tilt AA, a 3D angle)"""
+    gain_mps_per_km: float = 60.0
+    """speed above the target's per km beyond range_km [m/s per km]"""
+    speed_margin_mps: float = 60.0
+    """bound on that correction [m/s]"""
+    weave_beyond_km: float = 1.5
+    """S-turns only beyond this range [km]"""
+    weave_above_mps: float = 30.0
+    """... and only while this much faster than the speed to hold [m/s]"""
+    weave_deg: float = 60.0
+    """heading offset of the S-turns [deg]"""
+    weave_period_s: float = 20.0
+    """period of the S-turns [s]"""
+
+
 class PursuitPilot:
     """Pure pursuit of an aim point: bank toward its bearing, pull the flight path onto it.
 
@@ -59,11 +85,10 @@ class PursuitPilot:
     target along the line of sight and ``lead_above_km`` above it, and the throttle holds the
     speed near ``chase_speed_mps`` so the agent does not overtake.
 
-    With ``hold_range_km`` (for MTCM's hold mode, ``MtcmConfig.hold_s``) the speed to hold is
-    instead the target's own (from ``info["target_enu_m"]`` and ``info["sim_time_s"]`` of
-    successive steps) plus ``hold_gain_mps_per_km`` per km beyond ``hold_range_km`` (bounded by
-    ``hold_speed_margin_mps``), so that the pilot trails the target at that range, in the band,
-    instead of closing through it.
+    With ``hold`` (a :class:`HoldTrail`, for MTCM's hold mode, ``MtcmConfig.hold_s``) it trails
+    the target in the band instead of closing through it: it aims at the target itself (a little
+    above), holds the target's speed (from ``info["target_enu_m"]`` and ``info["sim_time_s"]`` of
+    successive steps) corrected toward the trail range, and S-turns while it is too fast.
     """
 
     def __init__(
@@ -78,9 +103,7 @@ class PursuitPilot:
         track_steering: bool = True,
         angle_encoding: str = "raw",
         distance_encoding: str = "linear",
-        hold_range_km: float | None = None,
-        hold_gain_mps_per_km: float = 60.0,
-        hold_speed_margin_mps: float = 60.0,
+        hold: HoldTrail | None = None,
     ) -> None:
         if mission not in ("pam", "mtcm"):
             raise ValueError(f"unknown mission {mission!r}; choose pam or mtcm")
@@ -93,11 +116,9 @@ class PursuitPilot:
         self.track_steering = track_steering
         self.angle_encoding = angle_encoding  # the observation's (sesac.envs.observation.ANGLE_ENCODINGS)
         self.distance_encoding = distance_encoding  # (sesac.envs.observation.DISTANCE_ENCODINGS)
-        if hold_range_km is not None and mission != "mtcm":
-            raise ValueError("hold_range_km is for MTCM's hold mode")
-        self.hold_range_km = hold_range_km
-        self.hold_gain_mps_per_km = hold_gain_mps_per_km
-        self.hold_speed_margin_mps = hold_speed_margin_mps
+        if hold is not None and mission != "mtcm":
+            raise ValueError("hold is for MTCM's hold mode (MtcmConfig.hold_s)")
+        self.hold = hold
         self.reset()
 
     def reset(self) -> None:
@@ -130,7 +151,9 @@ class PursuitPilot:
                     self._target_speed_mps = float(np.linalg.norm(self._target_velocity)) / (time_s - self._last_time_s)
             self._last_target = position
             self._last_time_s = time_s
-        if self.mission == "mtcm" and self._target_velocity is not None:
+        if self.hold is not None:
+            dz += self.hold.above_km
+        elif self.mission == "mtcm" and self._target_velocity is not None:
             tv = self._target_velocity
             speed = math.hypot(tv[0], tv[1])
             back = min(self.lead_behind_km, 0.8 * math.hypot(dx, dy))
@@ -146,6 +169,14 @@ class PursuitPilot:
             dz += self.lead_above_km
         aim_heading = math.atan2(dx, dy)
         aim_pitch = math.atan2(dz, math.hypot(dx, dy))
+        if self.hold is not None and self._last_time_s is not None:
+            h = self.hold
+            far = math.sqrt(dx * dx + dy * dy + dz * dz) > h.weave_beyond_km
+            if far and math.sqrt(u * u + v * v + w * w) > self._speed_to_hold(f) + h.weave_above_mps:
+                # Too fast to trail (the dive from 25,000 ft builds 300 m/s), and idle thrust alone
+                # would not shed it in time: S-turns bleed it.
+                side = math.sin(2.0 * math.pi * self._last_time_s / h.weave_period_s)
+                aim_heading += math.copysign(math.radians(h.weave_deg), side)
         # Flight-path angle from pitch and angle of attack (exact for wings level, fine in turns).
         gamma = theta - math.atan2(w * math.cos(phi), u)
         g = self.gains
@@ -168,18 +199,18 @@ class PursuitPilot:
 
 
     def _speed_to_hold(self, frame) -> float:
-        """``chase_speed_mps``; in the hold mode, the target's speed corrected toward ``hold_range_km``."""
-        if self.hold_range_km is None or self._target_speed_mps is None:
+        """``chase_speed_mps``; with ``hold``, the target's speed corrected toward its range."""
+        if self.hold is None or self._target_speed_mps is None:
             return self.chase_speed_mps
-        excess_km = float(frame[_I["D"]]) * DISTANCE_SCALE_KM - self.hold_range_km
-        margin = self.hold_speed_margin_mps
-        return self._target_speed_mps + _clip(self.hold_gain_mps_per_km * excess_km, margin)
+        h = self.hold
+        excess_km = float(frame[_I["D"]]) * DISTANCE_SCALE_KM - h.range_km
+        return self._target_speed_mps + _clip(h.gain_mps_per_km * excess_km, h.speed_margin_mps)
 
 
-def make_pilot(mission: str, policy: str, seed: int = 0):
-    """A pilot by name: ``random`` or ``scripted``."""
+def make_pilot(mission: str, policy: str, seed: int = 0, hold: bool = False):
+    """A pilot by name: ``random`` or ``scripted`` (``hold``: the scripted one trails for MTCM's hold mode)."""
     if policy == "random":
         return RandomPilot(np.random.default_rng(seed))
     if policy == "scripted":
-        return PursuitPilot(mission)
+        return PursuitPilot(mission, hold=HoldTrail() if hold else None)
     raise ValueError(f"unknown policy {policy!r}; choose random or scripted")

@@ -20,7 +20,7 @@ from gymnasium.utils.env_checker import check_env
 
 import sesac.envs
 from sesac.envs import ENV_IDS
-from sesac.pilots import PursuitPilot
+from sesac.pilots import HoldTrail, PursuitPilot
 
 FROZEN_PYTHON = Path("/work/frozen-venv/bin/python")
 
@@ -93,18 +93,26 @@ def test_the_hold_mode_same_seed_same_episode():
             assert np.array_equal(x[0], y[0]) and x[1:] == y[1:]
 
 
-def test_the_scripted_pilot_holds_in_the_hold_mode():
-    env = sesac.envs.make("mtcm", hold_s=30.0)
-    pilot = PursuitPilot("mtcm", hold_range_km=1.2)
-    obs, info = env.reset(seed=0)
-    closest = []
+def _fly_pilot(env, pilot, seed: int = 0) -> dict:
+    obs, info = env.reset(seed=seed)
+    pilot.reset()
     while True:
         obs, reward, terminated, truncated, info = env.step(pilot.act(obs, info))
-        closest.append(info["closest_km"])
         if terminated or truncated:
-            break
+            return info
+
+
+def test_the_scripted_pilot_holds_30_s_where_the_papers_pilot_only_wins_the_papers_cone():
+    env = sesac.envs.make("mtcm", hold_s=30.0)
+    info = _fly_pilot(env, PursuitPilot("mtcm", hold=HoldTrail()))
     assert info["is_success"] and info["failure"] == "", (info["failure"], info["sim_time_s"])
-    assert info["hold_s"] == pytest.approx(30.0) and info["closest_km"] > 0.3
+    assert info["hold_s"] == pytest.approx(30.0) and info["closest_km"] > 0.3 and info["sim_time_s"] < 170.0
+    # The paper's scripted pilot (150 m/s, aiming 1.6 km behind) earns the paper's success in the
+    # same episode and never holds: it trails too far out for the cone on the 3 km circle.
+    info = _fly_pilot(env, PursuitPilot("mtcm"))
+    assert info["paper_success"] and not info["is_success"]
+    with pytest.raises(ValueError, match="hold"):
+        PursuitPilot("pam", hold=HoldTrail())
 
 
 @pytest.mark.skipif(not FROZEN_PYTHON.exists(), reason="the frozen code's environment (/work/frozen-venv) is not here")
