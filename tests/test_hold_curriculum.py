@@ -127,3 +127,6 @@ def test_the_hold_judge_and_the_papers_never_mix():
     assert not isinstance(learner.judge, HoldRelabeler)
     with pytest.raises(ValueError, match="reads 5 steps"):
         learner.set_criterion(MtcmCriterion(hold_steps=150, min_distance_km=0.3))
+    with pytest.raises(ValueError, match="success_ends"):
+        SACLearner(dataclasses.replace(preset("sesac"), sac=dataclasses.replace(preset("sesac").sac, relabel=True)),
+                   (15, 18), 4, seed=0, mission="mtcm", success_ends=False, hold_steps=150)

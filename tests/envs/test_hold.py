@@ -176,8 +176,7 @@ def test_the_hold_settings_are_checked():
     for bad, match in ((dict(hold_s=0.1), "whole number"), (dict(hold_s=-1.0), "whole number"),
                        (dict(hold_s=30.0, hold_band_km=(2.4, 0.3)), "hold_band_km"),
                        (dict(hold_s=30.0, hold_collision_km=-0.1), "hold_collision_km"),
-                       (dict(hold_s=30.0, success_ends=False), "success_ends"),
-                       (dict(hold_s=30.0, cone_reward="streak"), "success_ends"),
+                       (dict(hold_s=30.0, cone_reward="streak"), "cone_reward"),
                        (dict(hold_s=30.0, criterion=MtcmCriterion(distance_km=3.0)), "hold_criterion")):
         with pytest.raises(ValueError, match=match):
             MtcmConfig(**bad)
@@ -193,3 +192,13 @@ def test_the_papers_mode_takes_no_band():
     assert hold.criterion.hold_steps == 150 and hold.reward_terms == ("distance", "los", "hold", "failure")
     hold.set_criterion(MtcmCriterion(min_distance_km=0.3))
     assert TargetChaseEnv.reward_terms == ("distance", "los", "cone", "failure")
+
+
+def test_with_success_ends_false_the_hold_flies_on():
+    config = MtcmConfig(hold_s=1.0, success_ends=False)
+    env = TargetChaseEnv(config, simulation=StubSimulation(behind_states(config, [1000.0] * 9 + [100.0] * 2)))
+    env.reset(seed=0)
+    ends = [env.step(ZERO)[2:4] for _ in range(8)]
+    assert ends == [(False, False)] * 8 and env.succeeded and env.hold_count == 8
+    _, reward, terminated, _, info = env.step(ZERO)  # the collision still ends it; a success it stays
+    assert terminated and info["failure"] == "collision" and info["is_success"]

@@ -190,8 +190,8 @@ class MtcmConfig(FlightConfig):
             raise ValueError(f"hold_s must be a positive whole number of agent steps (1/{self.agent_hz} s), got {self.hold_s!r}")
         if not self.hold_collision_km >= 0.0:
             raise ValueError(f"hold_collision_km must be non-negative, got {self.hold_collision_km!r}")
-        if not self.success_ends or self.cone_reward != "every":
-            raise ValueError("hold_s needs success_ends=True and cone_reward='every' (the hold pays its own reward)")
+        if self.cone_reward != "every":
+            raise ValueError("hold_s needs cone_reward='every' (the hold mode has no cone term: it pays its own reward)")
         if self.criterion != MtcmCriterion():
             raise ValueError("with hold_s the initial criterion is hold_criterion (hold_s, hold_band_km); "
                              "give another one through set_criterion or reset options, not criterion=")
