@@ -13,6 +13,7 @@ import numpy as np
 import pytest
 
 from sesac.agents.relabel import for_hold
+from sesac.agents.reward_scale import RewardScale
 from sesac.envs import MtcmConfig, MtcmCriterion, TargetChaseEnv
 from sesac.envs.rewards import HOLD_RELABEL_FIELDS, HOLD_SCORE, hold_distance_reward, hold_relabel
 from tests.stubs import StubSimulation, level_state
@@ -138,6 +139,11 @@ def test_the_relabeler_judges_the_records_as_the_environment_does():
         assert got[:n] == pytest.approx(flown_rewards, abs=1e-5)
         assert terminated[:n].tolist() == [False] * (n - 1) + [True]
         assert judge.episode_score(records, vector) == pytest.approx(sum(flown_rewards), abs=1e-4)
+    # In the learner's scale, as RewardScale reads the environment's terms (hold: not shaping).
+    scaled = for_hold(150, RewardScale(0.1, 0.5))
+    history, valid = scaled.gather(records, np.arange(16), np.arange(16))
+    got, _ = scaled.judge(history, valid, scaled.criterion_vector(long_hold).astype(np.float64), scaled=True)
+    assert got == pytest.approx([RewardScale(0.1, 0.5).of_step(r, i) for r, i in zip(rewards, infos)], abs=1e-6)
     # Under 1 s, by hand: 3.5 -> 3.0 km pays 0.5 (outside the band), 3.0 -> 2.0 km 0.6 and a hold
     # step, 0.2 km none, then five 1 km hold steps: the success at the 8th step; los 0.6 each.
     one_second = judge.criterion_vector(MtcmCriterion(hold_steps=5, min_distance_km=0.3)).astype(np.float64)

@@ -15,7 +15,7 @@ FAILURE_REWARD = -100.0
 
 SHAPING_TERMS = ("distance", "los")
 """The per-step shaping terms (the paper's "timestep rewards"); the others (PAM's ``success``,
-MTCM's ``cone``, ``failure``) are the mission's own rewards. A learner's
+MTCM's ``cone`` or, in its hold mode, ``hold``, ``failure``) are the mission's own rewards. A learner's
 :class:`~sesac.agents.reward_scale.RewardScale` may weight the two groups apart."""
 
 LOS_WEIGHT = 0.3
