@@ -127,6 +127,9 @@ def test_the_hold_judge_and_the_papers_never_mix():
     assert not isinstance(learner.judge, HoldRelabeler)
     with pytest.raises(ValueError, match="reads 5 steps"):
         learner.set_criterion(MtcmCriterion(hold_steps=150, min_distance_km=0.3))
-    with pytest.raises(ValueError, match="success_ends"):
+    with pytest.raises(ValueError, match="hold mode"):
         SACLearner(dataclasses.replace(preset("sesac"), sac=dataclasses.replace(preset("sesac").sac, relabel=True)),
-                   (15, 18), 4, seed=0, mission="mtcm", success_ends=False, hold_steps=150)
+                   (15, 18), 4, seed=0, mission="pam", hold_steps=150)
+    flying_on = SACLearner(dataclasses.replace(preset("sesac"), sac=dataclasses.replace(preset("sesac").sac, relabel=True)),
+                           (15, 18), 4, seed=0, mission="mtcm", success_ends=False, hold_steps=150)
+    assert isinstance(flying_on.judge, HoldRelabeler) and not flying_on.judge.success_ends

@@ -204,7 +204,15 @@ def test_with_success_ends_false_the_hold_flies_on():
     config = MtcmConfig(hold_s=1.0, success_ends=False)
     env = TargetChaseEnv(config, simulation=StubSimulation(behind_states(config, [1000.0] * 9 + [100.0] * 2)))
     env.reset(seed=0)
-    ends = [env.step(ZERO)[2:4] for _ in range(8)]
-    assert ends == [(False, False)] * 8 and env.succeeded and env.hold_count == 8
+    steps = [env.step(ZERO) for _ in range(8)]
+    infos, rewards = [s[4] for s in steps], [s[1] for s in steps]
+    assert [s[2:4] for s in steps] == [(False, False)] * 8 and env.succeeded and env.hold_count == 8
     _, reward, terminated, _, info = env.step(ZERO)  # the collision still ends it; a success it stays
     assert terminated and info["failure"] == "collision" and info["is_success"]
+    # The relabeler that flies on judges the same: every hold step +100, only the collision ends it.
+    records = np.array([i["relabel"] for i in [*infos, info]], np.float64)
+    judge = for_hold(150, success_ends=False)
+    history, valid = judge.gather(records, np.arange(9), np.arange(9))
+    got, ended = judge.judge(history, valid, judge.criterion_vector(config.hold_criterion).astype(np.float64))
+    assert ended.tolist() == [False] * 8 + [True]
+    assert got == pytest.approx(rewards + [reward], abs=1e-6)

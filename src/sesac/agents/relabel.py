@@ -114,13 +114,15 @@ class HoldRelabeler(Relabeler):
     def judge(self, history, valid, criterion, xp=np, scaled=False):
         """(reward, terminated) of hold-mode steps (:func:`~sesac.envs.rewards.hold_relabel`)."""
         scale, shaping = (self.reward.scale, self.reward.shaping) if scaled else (1.0, 1.0)
-        return hold_relabel(history, valid, criterion[0], criterion[1], criterion[2], criterion[3], xp, scale, shaping)
+        return hold_relabel(history, valid, criterion[0], criterion[1], criterion[2], criterion[3], xp, scale, shaping,
+                            self.success_ends)
 
 
-def for_hold(hold_steps: int, reward: RewardScale = RewardScale()) -> HoldRelabeler:
+def for_hold(hold_steps: int, reward: RewardScale = RewardScale(), success_ends: bool = True) -> HoldRelabeler:
     """The relabeler of the hold mode: ``hold_steps``, the longest hold the run asks for in steps
     (the final goal's, ``Schedule.levels[-1].hold_steps``: 150 at 30 s and 5 Hz); batches' rewards
-    scaled as ``reward`` says."""
+    scaled as ``reward`` says; whether the success ends the episode as the environment's
+    ``success_ends``."""
     if int(hold_steps) < 1:
         raise ValueError(f"hold_steps must be at least 1, got {hold_steps!r}")
-    return HoldRelabeler("mtcm", HOLD_RELABEL_FIELDS, int(hold_steps), True, reward, "every")
+    return HoldRelabeler("mtcm", HOLD_RELABEL_FIELDS, int(hold_steps), bool(success_ends), reward, "every")

@@ -360,9 +360,9 @@ class SACLearner:
         judge = (for_mission(mission, agent_cfg.curriculum.mtcm.hold_steps, success_ends, reward, cone_reward)
                  if sac_cfg.relabel or agent_cfg.positive_buffer else None)
         if judge is not None and hold_steps is not None:  # the chase that holds (MtcmConfig.hold_s)
-            if not success_ends or mission != "mtcm":
-                raise ValueError("the hold mode's judge needs MTCM with success_ends=True (its hold ends the episode)")
-            judge = for_hold(hold_steps, reward)
+            if mission != "mtcm":
+                raise ValueError(f"hold_steps is MTCM's hold mode, not {mission!r}'s")
+            judge = for_hold(hold_steps, reward, success_ends)
         self.judge = judge
         self.relabeler = judge if sac_cfg.relabel else None
         shape = dict(window=window, frame_dim=frame_dim, action_dim=action_dim)

@@ -81,8 +81,8 @@ class TargetChaseEnv(FlightEnv):
 
     It needs ``cone_reward="every"`` (it has no cone term), and takes its criterion from ``hold_s``
     and ``hold_band_km`` (``criterion=`` stays the default). ``success_ends=False`` flies on after
-    the hold, as in the paper's mode (``sesac.suites.FlyOn``); a relabeling learner does not
-    take it (its judge ends the episode at the success). Turn it on with
+    the hold, as in the paper's mode (``sesac.suites.FlyOn``; the relabeler follows it), every
+    hold step still paying. Turn it on with
     ``sesac.envs.make("mtcm", hold_s=30.0)`` or ``gymnasium.make("sesac/TargetChase-v0", hold_s=30.0)``.
 
     ## Version history

@@ -177,7 +177,8 @@ divergence) unless it is a success, and 1.0 when it collides (never a hold step,
 The hold streak is rebuilt from the last hold_steps records, up to the relabeler's history."""
 
 
-def hold_relabel(history, valid, far_km, angle_rad, near_km, hold_steps, xp=np, scale=1.0, shaping_scale=1.0):
+def hold_relabel(history, valid, far_km, angle_rad, near_km, hold_steps, xp=np, scale=1.0, shaping_scale=1.0,
+                 success_ends=True):
     """(reward, terminated) of hold-mode steps under the criterion (far_km, angle_rad, near_km,
     hold_steps).
 
@@ -186,7 +187,8 @@ def hold_relabel(history, valid, far_km, angle_rad, near_km, hold_steps, xp=np, 
     False before the episode's start. As the environment: a hold step (in cone and band, no
     collision) earns HOLD_SCORE / hold_steps; success (the episode's end) once the last hold_steps
     steps are all hold steps; −100 and the end for a failing step that is no success; the closing
-    reward clipped at far_km. ``scale`` and ``shaping_scale``: as :func:`pam_relabel`'s.
+    reward clipped at far_km. ``scale`` and ``shaping_scale``: as :func:`pam_relabel`'s. With
+    ``success_ends=False`` (the environment's option) a success ends nothing and spares no failure.
     """
     prev, dist = history[..., 0], history[..., 1]
     inside = ((dist >= near_km) & (dist < far_km) & (history[..., 3] < angle_rad) & (history[..., 4] < angle_rad)
@@ -195,7 +197,7 @@ def hold_relabel(history, valid, far_km, angle_rad, near_km, hold_steps, xp=np, 
     recent = xp.arange(n) >= n - hold_steps  # the last hold_steps steps
     success = xp.all(inside | ~recent, axis=-1)
     now = history[..., -1, :]
-    fail = (now[..., 5] > 0.5) & ~success
+    fail = (now[..., 5] > 0.5) & ~success if success_ends else now[..., 5] > 0.5
     hold = xp.where(inside[..., -1], HOLD_SCORE / hold_steps, 0.0)
     shaping = xp.maximum(prev[..., -1], far_km) - xp.maximum(dist[..., -1], far_km) + now[..., 2]
     failure = xp.where(fail, FAILURE_REWARD, 0.0)
@@ -203,4 +205,4 @@ def hold_relabel(history, valid, far_km, angle_rad, near_km, hold_steps, xp=np, 
         reward = shaping + hold + failure  # the environment's order of the terms
     else:
         reward = scale * (shaping_scale * shaping + (hold + failure))
-    return reward, success | fail
+    return reward, (success | fail) if success_ends else fail
