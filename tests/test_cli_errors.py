@@ -96,12 +96,28 @@ CASES = [
     (["evaluate", DIR, "--action-noise", "1", "--suite", "randomized"], "--action-noise", "with --suite"),
     (["evaluate", DIR, "--fly-on", "10"], "--fly-on", "with --suite"),
     (["evaluate", DIR, "--suite", "randomized", "--fly-on", "-1"], "--fly-on", "positive"),
-    (["evaluate", MISSING], "RUN", "config.yaml"),
+    (["evaluate", MISSING], "RUN", "does not exist"),
+    (["evaluate", FILE], "RUN", "not a folder"),
+    (["evaluate", DIR], "RUN", "config.yaml"),
+    (["evaluate", DIR, "--suite", "moon"], "--suite", "got 'moon'"),
+    (["evaluate", DIR, "--out", ""], "--out", "must be a path, got ''"),
+    (["evaluate", DIR, "--out="], "--out", "must be a path, got ''"),
+    (["evaluate", ""], "positional", "must be a path, got ''"),
+    (["train", "--out", ""], "--out", "must be a path, got ''"),
+    (["train", "--out="], "--out", "must be a path, got ''"),
+    (["train", "--seeds", "0,1"], "--seeds", "did you mean --seed?"),
+    (["train", "--restat"], "--restat", "did you mean --restart?"),
     (["evaluate"], "RUN", "missing"),
     # sesac compare
     (["compare", "--seeds", "-1"], "--seeds", "negative"),
     (["compare", "--seeds", "0,x"], "--seeds", "not an integer"),
     (["compare", "--methods", "sac,ddpg"], "--methods", "ddpg"),
+    (["compare", "--methods", "sac,,ppo"], "--methods", "empty name in 'sac,,ppo'"),
+    (["compare", "--methods", "sac,ppo,"], "--methods", "empty name"),
+    (["compare", "--seeds", "0,,1"], "--seeds", "empty name"),
+    (["compare", "--seed", "1"], "--seed", "did you mean --seeds?"),
+    (["compare", "--out", ""], "--out", "must be a path"),
+    (["fly", "--out", ""], "--out", "must be a path"),
     (["compare", "--mission", "moon"], "--mission", "moon"),
     (["compare", "--episodes", "0"], "--episodes", "at least 1"),
     (["compare", "--workers", "0"], "--workers", "at least 1"),
@@ -188,7 +204,7 @@ def test_an_earlier_evaluation_is_refused_before_any_work(tmp_path, no_work, cap
     run = tmp_path / "run"
     (run / "eval").mkdir(parents=True)
     (run / "config.yaml").write_text("mission: pam\n")
-    (run / "policy.msgpack").write_bytes(b"\0")
+    (run / "policy.msgpack").write_bytes(b"\x81\xa6params\x80")  # msgpack of {"params": {}}
     (run / "eval" / "results.json").write_text("{}")
     assert main(["evaluate", str(run)]) == 2
     line = _one_error_line(capsys, "evaluate")
@@ -216,3 +232,46 @@ def test_help_is_not_an_error(no_work, capsys):
     with pytest.raises(SystemExit) as exit_:
         main(["train", "--help"])
     assert exit_.value.code == 0 and "--tau" in capsys.readouterr().out
+
+
+def test_an_optional_choice_lists_no_none(no_work, tmp_path, capsys):
+    assert main(["evaluate", str(tmp_path), "--suite", "moon"]) == 2
+    line = _one_error_line(capsys, "evaluate")
+    assert "None" not in line and all(name in line for name in ("nominal", "randomized", "wind")), line
+    with pytest.raises(SystemExit):
+        main(["evaluate", "--help"])
+    shown = capsys.readouterr().out
+    assert "--suite {nominal,randomized,wind}" in shown and "{None," not in shown and ",None}" not in shown
+
+
+def test_train_help_shows_restart(no_work, capsys):
+    with pytest.raises(SystemExit):
+        main(["train", "--help"])
+    assert "--restart" in capsys.readouterr().out
+
+
+def test_a_reader_that_goes_away_is_no_traceback(tmp_path):
+    import subprocess
+    import sys
+
+    env = dict(os.environ, PYTHONPATH=str(Path(__file__).parents[1] / "src"))
+    for argv in (["train", "--help"], ["--help"]):
+        p = subprocess.Popen([sys.executable, "-m", "sesac.cli", *argv], stdout=subprocess.PIPE, stderr=subprocess.PIPE,
+                             env=env)
+        p.stdout.close()  # as `| head` does, before the command writes
+        with p.stderr:
+            err = p.stderr.read().decode()
+        p.wait(timeout=60)
+        assert "Traceback" not in err and "Exception ignored" not in err and "BrokenPipe" not in err, err
+
+
+def test_ctrl_c_outside_a_command_s_own_handling_is_one_line(monkeypatch, capsys):
+    import sesac.fly
+
+    def interrupted(args):
+        raise KeyboardInterrupt
+
+    monkeypatch.setattr(sesac.fly, "fly", interrupted)
+    assert main(["fly", "--episodes", "1"]) == 130
+    captured = capsys.readouterr()
+    assert captured.err.strip() == "sesac fly: interrupted" and "Traceback" not in captured.err

@@ -19,7 +19,7 @@ LAYERS: tuple[tuple[str, ...], ...] = (
     ("sesac", "sesac.envs"),  # importing the package registers the environments
     ("sesac.checks", "sesac.config"),  # the checks of --aircraft read the JSBSim data
     ("sesac.agents", "sesac.pilots"),
-    ("sesac.curriculum", "sesac.metrics", "sesac.rollout", "sesac.run_folder", "sesac.suites"),
+    ("sesac.curriculum", "sesac.metrics", "sesac.rollout", "sesac.run_folder", "sesac.run_lock", "sesac.suites"),
     ("sesac.training", "sesac.evaluation", "sesac.fly"),
     ("sesac.bench", "sesac.bench_learner", "sesac.experiments"),
     ("sesac.cli",),

@@ -152,8 +152,9 @@ def test_ctrl_c_writes_a_checkpoint_and_the_run_resumes(tmp_path):
     full = cfg_for(tmp_path, "full", episodes=8)
     train(full, env=toy())
     part = cfg_for(tmp_path, "part", episodes=8)
-    summary = train(part, env=_InterruptAt(5))
+    summary = train(part, env=_InterruptAt(5), handle_interrupt=True)
     assert summary == {"finished": False, "episodes_done": 6, "run_dir": str(part.out)}
+    assert signal.getsignal(signal.SIGINT) is signal.default_int_handler  # the run's handler is gone
     assert (part.out / "checkpoints" / "latest.npz").exists()
     train(part, env=toy())
     assert rows(part.out) == rows(full.out)

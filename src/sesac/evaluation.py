@@ -11,6 +11,7 @@ from __future__ import annotations
 import dataclasses
 import itertools
 import json
+import sys
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Annotated, Any, Literal
@@ -21,9 +22,10 @@ import tyro
 from sesac.checks import check_fly_on, check_out_dir, require
 from sesac.rollout import episode_seed, make_env, rollout
 from sesac.run_folder import (
-    CHECKPOINT_FILE, CONFIG_FILE, EVAL_DIR, POLICY_FILE, CheckpointError, checkpoint_episode, load_train_config,
-    read_checkpoint_policy, read_policy,
+    CHECKPOINT_FILE, CONFIG_FILE, EVAL_DIR, POLICY_FILE, CheckpointError, ConfigMismatchError, PolicyError,
+    check_policy_file, checkpoint_episode, load_train_config, policy_file, read_checkpoint_policy, read_policy,
 )
+from sesac.run_lock import RunLock, RunLockedError
 
 # ---- sesac evaluate -------------------------------------------------------------------------------
 @dataclass(frozen=True)
@@ -43,7 +45,9 @@ class EvaluateArgs:
     action_noise: float = 0.0
     """Sample the actions, with the policy's own std times this (0: tanh of the mean, deterministic;
     1: as in training; 0.1: is the flight robust to small perturbations?)."""
-    suite: Literal["nominal", "randomized", "wind"] | None = None
+    # The choices without None (tyro would list it): no --suite is the nominal start.
+    suite: Annotated[Literal["nominal", "randomized", "wind"] | None,
+                     tyro.conf.arg(metavar="{nominal,randomized,wind}")] = None
     """Fly a held-out suite of starts (sesac.suites; --seed plays no part) instead of the nominal start; the files go to RUN/eval/suite-<name> unless --out."""
     fly_on: float | None = None
     """With --suite on an MTCM run: the success (5 cone steps) ends nothing, the policy flies on
@@ -70,11 +74,18 @@ class EvaluateArgs:
     def validate(self) -> None:
         """Checks of the run folder and the output folder; ``sesac evaluate`` runs them first."""
         run = Path(self.run_dir)
+        if not run.exists():
+            raise ValueError(f"RUN must be a run folder of `sesac train`, got {str(run)!r}: it does not exist")
+        if not run.is_dir():
+            raise ValueError(f"RUN must be a run folder of `sesac train`, got {str(run)!r}: it is not a folder")
         for name in (CONFIG_FILE, CHECKPOINT_FILE if self.actor == "checkpoint" else POLICY_FILE):
             if not (run / name).is_file():
                 why = {POLICY_FILE: " (is the run finished? --actor checkpoint flies an unfinished one)",
                        CHECKPOINT_FILE: " (--actor checkpoint flies the policy of a run's latest checkpoint)"}.get(name, "")
                 raise ValueError(f"RUN must be a run folder of `sesac train`, got {str(run)!r}: it has no {name}{why}")
+        read_run_config(run)
+        if self.actor != "checkpoint":
+            check_policy_file(policy_file(run, self.actor))  # an empty or damaged file: one line
         if self.actor == "checkpoint":
             require(load_train_config(run).agent.algorithm == "sac", "--actor", self.actor,
                     "final or last for a PPO run (its checkpoint is not flown)")
@@ -91,6 +102,18 @@ class EvaluateArgs:
         check_out_dir(out, option)
         if not self.force:
             check_no_evaluation(out, option)
+
+
+def read_run_config(run_dir: Path):
+    """The run's :class:`~sesac.config.TrainConfig`; a ValueError of one line if its config.yaml
+    cannot be read or holds settings this version does not take."""
+    try:
+        return load_train_config(run_dir)
+    except ConfigMismatchError as e:
+        raise ValueError(f"cannot evaluate {run_dir}: {str(e).split('; ')[0].split(', so ')[0]}") from e
+    except (TypeError, ValueError) as e:  # keys or values of no TrainConfig
+        raise ValueError(f"cannot evaluate {run_dir}: its {CONFIG_FILE} is not a configuration of this version "
+                         f"({type(e).__name__}: {' '.join(str(e).split())})") from e
 
 
 EVAL_FILES = ("results.json", "trajectory.npz", "trajectory.png", "episode.acmi")
@@ -194,7 +217,6 @@ def evaluate(
     an :class:`EvaluationExistsError` unless ``force``, so an earlier result is never lost.
     """
     from sesac.curriculum import Schedule
-    from sesac.viz.trajectory import plot_trajectory
 
     run_dir = Path(run_dir)
     cfg = load_train_config(run_dir)
@@ -204,9 +226,17 @@ def evaluate(
     # The policy first: a checkpoint's episodes name the folder, read with the policy it holds.
     act, to_env, checkpoint_ep = policy_pilot(run_dir, env, action_noise, seed, actor)
     out_dir = eval_dir(run_dir, out, actor=actor, episode=checkpoint_ep)
-    if not force:
-        check_no_evaluation(out_dir)
-    out_dir.mkdir(parents=True, exist_ok=True)
+    with RunLock(out_dir, "evaluation folder"):  # one writer: a second evaluation into it is refused
+        if not force:
+            check_no_evaluation(out_dir)
+        return _evaluate_into(out_dir, run_dir, cfg, env, final, act, to_env, checkpoint_ep, episodes=episodes,
+                              seed=seed, force=force, action_noise=action_noise, actor=actor)
+
+
+def _evaluate_into(out_dir: Path, run_dir: Path, cfg, env, final, act, to_env, checkpoint_ep, *, episodes: int,
+                   seed: int, force: bool, action_noise: float, actor: str) -> dict[str, Any]:
+    """:func:`evaluate`'s flights and files, under the output folder's lock."""
+    from sesac.viz.trajectory import plot_trajectory
 
     scores, successes, first = [], [], None
     for i in range(episodes):
@@ -278,12 +308,23 @@ def evaluate_suite(run_dir: str | Path, suite: str, episodes: int, out: str | Pa
                "actor": actor} | ({"checkpoint_episode": checkpoint_ep} if actor == "checkpoint" else {}) \
         | summarize_suite(outcomes, fly_on_s)
     out_dir = eval_dir(run_dir, out, suite, actor, episode=checkpoint_ep, fly_on_s=fly_on_s)
-    summary["files"] = write_suite(outcomes, summary, out_dir, f"{cfg.mission} {cfg.method} seed {cfg.seed}, {suite} suite")
+    with RunLock(out_dir, "evaluation folder"):
+        summary["files"] = write_suite(outcomes, summary, out_dir,
+                                       f"{cfg.mission} {cfg.method} seed {cfg.seed}, {suite} suite")
     return summary
 
 
 def evaluate_cli(args: EvaluateArgs) -> int:
-    """``sesac evaluate``: print success rate and score statistics; the exit code."""
+    """``sesac evaluate``: print success rate and score statistics; the exit code (2: the run's
+    files cannot be read, or another process writes the output folder)."""
+    try:
+        return _evaluate_cli(args)
+    except (PolicyError, CheckpointError, RunLockedError, EvaluationExistsError) as e:
+        print(f"sesac evaluate: error: {' '.join(str(e).split())}", file=sys.stderr)
+        return 2
+
+
+def _evaluate_cli(args: EvaluateArgs) -> int:
     if args.suite is not None:
         from sesac.suites import print_suite
 

@@ -99,6 +99,18 @@ class CheckpointError(RuntimeError):
     """A checkpoint cannot be read, or does not belong beside the files of its folder."""
 
 
+class RunFolderError(RuntimeError):
+    """The folder holds a run's files but nothing to resume from; nothing was changed."""
+
+
+class EpisodesError(ValueError):
+    """``episodes.csv`` has a torn or malformed row (the message names the file and the line)."""
+
+
+class PolicyError(ValueError):
+    """A ``policy.msgpack`` cannot be read (empty, truncated, corrupt, or of other networks)."""
+
+
 def is_finished(run_dir: str | Path) -> bool:
     """A run is finished when training has written its ``summary.json`` (it does so last)."""
     return (Path(run_dir) / SUMMARY_FILE).is_file()
@@ -287,6 +299,76 @@ def check_resumable(run_dir: Path) -> None:
         )
 
 
+RUN_FILES = (CONFIG_FILE, EPISODES_FILE, SUMMARY_FILE, POLICY_FILE, LAST_POLICY_FILE, FORK_FILE,
+             str(CHECKPOINT_FILE.parent), TRAJECTORIES_DIR, TB_DIR, EVAL_DIR)
+"""What a run writes into its folder (the folder's lock, ``.lock``, is not a run's file)."""
+
+REPLACED_PREFIX = "replaced-"
+"""``RUN/replaced-<UTC time>/`` holds the files of a run that ``--restart`` started over."""
+
+
+def run_files(run_dir: Path) -> list[str]:
+    """The names of the run files in ``run_dir`` (:data:`RUN_FILES` and their temporary files)."""
+    run_dir = Path(run_dir)
+    if not run_dir.is_dir():
+        return []
+    names = set(RUN_FILES) | {f"{n}.tmp" for n in RUN_FILES}
+    return sorted(p.name for p in run_dir.iterdir() if p.name in names)
+
+
+def _describe_files(run_dir: Path, names: list[str]) -> str:
+    shown = []
+    for name in names:
+        path = run_dir / name
+        if name == EPISODES_FILE:
+            try:
+                with open(path, newline="") as f:
+                    n = max(0, sum(1 for _ in csv.reader(f)) - 1)
+                shown.append(f"{name} ({n} episodes)")
+                continue
+            except (OSError, csv.Error):
+                pass
+        if path.is_dir():
+            shown.append(f"{name}/ ({sum(1 for p in path.rglob('*') if p.is_file())} files)")
+        else:
+            shown.append(name)
+    return ", ".join(shown)
+
+
+def check_fresh(run_dir: Path) -> None:
+    """A new run starts only in a folder without a run's files: :class:`RunFolderError` (one
+    line: what is there, what to do) for a folder holding some but no checkpoint to resume
+    from (a run killed before its first checkpoint, a damaged folder). Nothing is changed."""
+    found = run_files(run_dir)
+    if found:
+        raise RunFolderError(
+            f"{run_dir} holds a run's files ({_describe_files(Path(run_dir), found)}) but no {CHECKPOINT_FILE} to "
+            f"resume from; nothing was changed. Pass --restart to move them to {Path(run_dir) / REPLACED_PREFIX}"
+            "<UTC time>/ and start over, or use another --out"
+        )
+
+
+def replace_run_files(run_dir: Path) -> Path | None:
+    """Move the run files of ``run_dir`` (:func:`run_files`) into a new ``run_dir/replaced-<UTC
+    time>/`` and return it (None: there were none). Nothing is deleted."""
+    from datetime import datetime, timezone
+
+    run_dir = Path(run_dir)
+    found = run_files(run_dir)
+    if not found:
+        return None
+    stamp = datetime.now(timezone.utc).strftime("%Y%m%dT%H%M%SZ")
+    target = run_dir / f"{REPLACED_PREFIX}{stamp}"
+    n = 1
+    while target.exists():
+        n += 1
+        target = run_dir / f"{REPLACED_PREFIX}{stamp}-{n}"
+    target.mkdir()
+    for name in found:
+        os.replace(run_dir / name, target / name)
+    return target
+
+
 def extend(run_dir: Path, episodes: int) -> None:
     """Record a larger ``episodes`` in config.yaml; a finished run is reopened at its last checkpoint.
 
@@ -389,10 +471,20 @@ def load_checkpoint(path: Path) -> tuple[dict[str, np.ndarray], dict[str, Any]]:
         meta = json.loads(arrays.pop("meta.json").tobytes().decode())
     except Exception as e:  # any failure to read means the same thing to the user
         raise CheckpointError(
-            f"cannot read checkpoint {path}: {type(e).__name__}: {e}. Nothing was deleted; "
+            f"cannot read checkpoint {path}: {_why_unreadable(e)}. Nothing was deleted; "
             "move the file away to restart the run from its beginning, or use another --out."
         ) from e
     return arrays, meta
+
+
+def _why_unreadable(e: Exception) -> str:
+    """Why a checkpoint could not be read, in our words: numpy's own advice for a file that is
+    not an ``.npz`` (load it with pickle) is not one to give about a file of unknown origin."""
+    if isinstance(e, ValueError) and "pickle" in str(e):
+        return "it is not a checkpoint (.npz) file"
+    if isinstance(e, EOFError):
+        return "the file is empty or truncated"
+    return f"{type(e).__name__}: {e}"
 
 
 # ---- episodes.csv -------------------------------------------------------------------------------
@@ -430,18 +522,92 @@ class EpisodeLog:
         self._file.close()
 
 
+TEXT_COLUMNS = ("failure",)
+"""The columns of ``episodes.csv`` that hold words; every other one is a number or empty."""
+
+
+def _bad_row(row: list[str], header: list[str], numbers: bool = True) -> str | None:
+    """Why a row of ``episodes.csv`` is malformed, or None (``numbers``: its numbers checked too)."""
+    if len(row) != len(header):
+        return f"{len(row)} of {len(header)} fields"
+    if not numbers:
+        return None
+    for name, value in zip(header, row):
+        if name in TEXT_COLUMNS or value == "":
+            if name == "episode":
+                return "no episode number"
+            continue
+        try:
+            number = int(value) if name == "episode" else float(value)
+        except ValueError:
+            return f"{name} is {value!r}, not a number"
+        if name == "episode" and number < 0:
+            return f"episode is {value!r}"
+    return None
+
+
+def episode_rows(path: str | Path, *, torn_last_ok: bool = False,
+                 numbers: bool = True) -> tuple[list[str], list[list[str]], bool]:
+    """``(header, rows, torn)``: the rows of an ``episodes.csv``, every one checked.
+
+    A row with another number of fields than the header, or a field that is not a number where
+    one belongs, is an :class:`EpisodesError` naming the file and the line. The last row is torn
+    when the file does not end with a line break (a write cut short: a kill, a full disk); with
+    ``torn_last_ok`` it is left out of ``rows`` and ``torn`` is True, else it is an error too.
+    ``numbers=False`` checks the fields' count only (:func:`read_episodes` checks the numbers
+    column by column, faster).
+    A header that is not the start of :data:`CSV_COLUMNS` is an error (older files lack some
+    columns at the end)."""
+    path = Path(path)
+    try:
+        with open(path, newline="") as f:
+            text = f.read()
+    except (OSError, UnicodeDecodeError) as e:
+        raise EpisodesError(f"cannot read {path}: {getattr(e, 'strerror', None) or e}") from e
+    try:
+        table = list(csv.reader(text.splitlines(keepends=True)))
+    except csv.Error as e:
+        raise EpisodesError(f"{path} is not a CSV file ({e}); nothing was changed") from e
+    header = table[0] if table else []
+    if not header or tuple(header) != CSV_COLUMNS[: len(header)]:
+        raise EpisodesError(f"{path} does not have the episodes.csv header; nothing was changed")
+    rows = table[1:]
+    torn = bool(rows) and not text.endswith(("\n", "\r"))
+    for line, row in enumerate(rows, start=2):
+        last = line == len(rows) + 1
+        why = "the row is cut short (no line break)" if last and torn else _bad_row(row, header, numbers)
+        if why is None:
+            continue
+        if last and torn_last_ok:
+            return header, rows[:-1], True
+        raise EpisodesError(
+            f"{path}, line {line}: a torn or malformed row ({why}); nothing was changed. "
+            "Restore the file, or remove the row if it is the last one"
+        )
+    return header, rows, False
+
+
 def truncate_episodes(run_dir: Path, n_rows: int) -> None:
     """Keep the header and the first ``n_rows`` rows of ``episodes.csv`` (those a checkpoint knows).
 
+    Every row is checked (:func:`episode_rows`); only a torn last row beyond the checkpoint's
+    rows (a write cut short after it) is dropped, any other bad row is an :class:`EpisodesError`.
     A file written before columns were added at the end of :data:`CSV_COLUMNS` gains them, empty
     in its old rows, so that an older run resumes."""
     path = run_dir / EPISODES_FILE
-    with open(path, newline="") as f:
-        rows = list(csv.reader(f))
-    old = len(rows[0]) if rows else 0
-    if not rows or old == 0 or tuple(rows[0]) != CSV_COLUMNS[:old]:
-        raise CheckpointError(f"{path} does not have the episodes.csv header; nothing was changed")
-    rows = [list(CSV_COLUMNS)] + [r + [""] * (len(CSV_COLUMNS) - old) for r in rows[1:]]
+    try:
+        header, rows, torn = episode_rows(path, torn_last_ok=True)
+    except EpisodesError as e:
+        if "header" in str(e):
+            raise CheckpointError(f"{path} does not have the episodes.csv header; nothing was changed") from e
+        raise
+    if torn and len(rows) < n_rows:
+        raise EpisodesError(
+            f"{path}, line {len(rows) + 2}: a torn row among the {n_rows} episodes the checkpoint holds; "
+            "nothing was changed. Restore the file, or use another --out"
+        )
+    old = len(header)
+    rows = [list(CSV_COLUMNS)] + [r + [""] * (len(CSV_COLUMNS) - old) for r in rows]
     if len(rows) - 1 < n_rows:
         raise CheckpointError(f"{path} has {len(rows) - 1} episodes, fewer than the checkpoint's {n_rows}")
     tmp = path.with_name(path.name + ".tmp")
@@ -453,13 +619,22 @@ def truncate_episodes(run_dir: Path, n_rows: int) -> None:
 def read_episodes(path: str | Path) -> pd.DataFrame:
     """Read an ``episodes.csv`` (a file, or the run folder holding it), checked and sorted by episode.
 
-    A run resumed from a checkpoint may log an episode twice (the part after the checkpoint is
-    flown again); the later row wins. The remaining episodes must be 0, 1, ..., n-1.
+    Every row is checked first (:func:`episode_rows`: a torn or malformed one is an
+    :class:`EpisodesError`). A run resumed from a checkpoint may log an episode twice (the part
+    after the checkpoint is flown again); the later row wins. The remaining episodes must be 0,
+    1, ..., n-1.
     """
     path = Path(path)
     if path.is_dir():
         path = path / EPISODES_FILE
+    header, rows, _ = episode_rows(path, numbers=False)
     df = pd.read_csv(path, keep_default_na=True)
+    for name in df.columns:  # a column of numbers that pandas could not read as numbers
+        if name not in TEXT_COLUMNS and not pd.api.types.is_numeric_dtype(df[name]):
+            for line, row in enumerate(rows, start=2):
+                why = _bad_row(row, header)
+                if why is not None:
+                    raise EpisodesError(f"{path}, line {line}: a malformed row ({why})")
     return check_episodes(df, source=str(path))
 
 
@@ -498,7 +673,44 @@ def read_policy(run_dir: str | Path, template, actor: str = "final"):
     in the structure of ``template``."""
     from sesac.agents import serialization
 
-    return serialization.from_bytes(template, policy_file(run_dir, actor).read_bytes())
+    path = policy_file(run_dir, actor)
+    state = _policy_state(path)
+    try:
+        params = serialization.from_state_dict(template, state)
+        serialization.check_like(template, params, "policy")
+    except (ValueError, KeyError, TypeError) as e:  # another run's networks
+        raise PolicyError(f"cannot read the policy {path}: it does not fit the run's networks ({e})") from e
+    return params
+
+
+def _policy_state(path: Path) -> Any:
+    """The decoded msgpack state of a policy file; :class:`PolicyError` if it is none."""
+    import msgpack
+
+    from sesac.agents import serialization
+
+    try:
+        data = path.read_bytes()
+    except OSError as e:
+        raise PolicyError(f"cannot read the policy {path}: {e.strerror or e}") from e
+    if not data:
+        raise PolicyError(f"cannot read the policy {path}: the file is empty")
+    try:
+        state = serialization.msgpack_restore(data)
+    except msgpack.exceptions.OutOfData as e:
+        raise PolicyError(f"cannot read the policy {path}: the file is truncated") from e
+    except Exception as e:  # msgpack's errors of damaged bytes (ExtraData, FormatError, ...)
+        raise PolicyError(f"cannot read the policy {path}: it is not a policy file of `sesac train` "
+                          f"({type(e).__name__}); was it damaged?") from e
+    if not isinstance(state, dict):
+        raise PolicyError(f"cannot read the policy {path}: it holds no network parameters")
+    return state
+
+
+def check_policy_file(path: str | Path) -> None:
+    """Raise :class:`PolicyError` unless ``path`` decodes as a policy file (msgpack, a mapping);
+    whether it fits the run's networks is :func:`read_policy`'s check."""
+    _policy_state(Path(path))
 
 
 def checkpoint_episode(run_dir: str | Path) -> int:
@@ -508,7 +720,7 @@ def checkpoint_episode(run_dir: str | Path) -> int:
         with np.load(path, allow_pickle=False) as z:
             return int(json.loads(z["meta.json"].tobytes().decode())["episode"])
     except Exception as e:
-        raise CheckpointError(f"cannot read checkpoint {path}: {type(e).__name__}: {e}") from e
+        raise CheckpointError(f"cannot read checkpoint {path}: {_why_unreadable(e)}") from e
 
 
 def read_checkpoint_policy(run_dir: str | Path, template) -> tuple[Any, int]:

@@ -22,6 +22,7 @@ the episode in progress, writes a checkpoint and exits (a second Ctrl-C aborts a
 
 from __future__ import annotations
 
+import dataclasses
 import math
 import signal
 import sys
@@ -29,6 +30,7 @@ import threading
 import time
 from collections import deque
 from collections.abc import Callable
+from dataclasses import dataclass
 from datetime import datetime
 from pathlib import Path
 from typing import Any
@@ -43,10 +45,11 @@ from sesac.config import TrainConfig
 from sesac.curriculum import Schedule, StepwiseCurriculum
 from sesac.metrics import summarize
 from sesac.rollout import episode_seed, make_env, rollout
-from sesac.run_folder import CheckpointError, ConfigMismatchError
+from sesac.run_folder import CheckpointError, ConfigMismatchError, EpisodesError, RunFolderError
+from sesac.run_lock import RunLock, RunLockedError
 
 __all__ = [
-    "TrainConfig", "train", "train_cli", "episode_seed", "ConfigMismatchError", "CheckpointError", "NonFiniteError",
+    "TrainConfig", "TrainArgs", "train", "train_cli", "episode_seed", "ConfigMismatchError", "CheckpointError", "NonFiniteError",
     "RunWriteError",
 ]
 
@@ -69,10 +72,16 @@ def _criterion_columns(criterion) -> dict[str, float | None]:
 
 # ---- the run ------------------------------------------------------------------------------------
 class _StopFlag:
-    """SIGINT sets a flag the loop reads at each episode's end; a second SIGINT aborts."""
+    """SIGINT sets a flag the loop reads at each episode's end; a second SIGINT aborts.
 
-    def __init__(self) -> None:
+    Installed only where asked (``enabled``: the command line and the grid's workers) and only in
+    the main thread; the previous handler is back once the run ends, however it ends. A library
+    call (the tests) leaves SIGINT alone, so that Ctrl-C stops the caller at once."""
+
+    def __init__(self, enabled: bool = True) -> None:
+        self.enabled = enabled
         self.requested = False
+        self._installed = False
         self._previous = None
 
     def _handler(self, signum, frame) -> None:
@@ -82,13 +91,16 @@ class _StopFlag:
         print("\ninterrupted: finishing this episode, then writing a checkpoint (Ctrl-C again to abort)", file=sys.stderr)
 
     def __enter__(self) -> "_StopFlag":
-        if threading.current_thread() is threading.main_thread():
+        if self.enabled and threading.current_thread() is threading.main_thread():
             self._previous = signal.signal(signal.SIGINT, self._handler)
+            self._installed = True
         return self
 
     def __exit__(self, *exc) -> None:
-        if self._previous is not None:
-            signal.signal(signal.SIGINT, self._previous)
+        if self._installed:
+            # None: a handler not set from Python; the default is the closest Python can restore.
+            signal.signal(signal.SIGINT, self._previous if self._previous is not None else signal.SIG_DFL)
+            self._installed = False
 
 
 def _progress(enabled: bool, total: int, completed: int, *, success_score: float, curriculum: bool,
@@ -136,13 +148,33 @@ def train(
     env=None,
     env_factory: Callable[[TrainConfig], Any] | None = None,
     stop_after: int | None = None,
+    handle_interrupt: bool = False,
+    restart: bool = False,
 ) -> dict[str, Any]:
     """Run (or resume) the training run of ``cfg`` in ``cfg.out``; returns the summary.
 
     ``env`` or ``env_factory`` replace :func:`make_env` (tests use a toy environment).
     ``stop_after`` ends the call after that many episodes of this call, with a checkpoint, as a
     Ctrl-C would (tests use it to interrupt a run); the summary then has ``finished: False``.
+    ``handle_interrupt``: Ctrl-C (SIGINT) finishes the episode and writes a checkpoint, as
+    ``sesac train`` does; the library leaves SIGINT to its caller unless asked.
+    ``restart``: move the folder's earlier run files to ``RUN/replaced-<UTC time>/`` and start
+    over (without it, a folder with a run's files but no checkpoint is a
+    :class:`~sesac.run_folder.RunFolderError`: nothing is deleted unasked).
+
+    The folder's lock (:mod:`sesac.run_lock`) is held throughout: a second writer of the same
+    folder gets :class:`~sesac.run_lock.RunLockedError`.
     """
+    with RunLock(cfg.out, "run folder"):
+        if restart:
+            moved = run_folder.replace_run_files(Path(cfg.out))
+            if moved is not None:
+                print(f"restarting {cfg.out}: its earlier files are in {moved}", file=sys.stderr)
+        return _train(cfg, env=env, env_factory=env_factory, stop_after=stop_after, handle_interrupt=handle_interrupt)
+
+
+def _train(cfg: TrainConfig, *, env, env_factory, stop_after: int | None, handle_interrupt: bool) -> dict[str, Any]:
+    """:func:`train`, under the folder's lock."""
     from tensorboardX import SummaryWriter
 
     run_dir = Path(cfg.out)
@@ -211,6 +243,7 @@ def train(
         else:
             run_folder.truncate_episodes(run_dir, start)
     else:
+        run_folder.check_fresh(run_dir)  # a run's files without a checkpoint: nothing is wiped unasked
         run_dir.mkdir(parents=True, exist_ok=True)
         run_folder.write_config(run_dir, cfg)
         run_folder.start_episodes(run_dir)
@@ -248,7 +281,7 @@ def train(
         return f"stopped at episode {ep}; {kept}"
 
     try:
-        with _StopFlag() as stop, progress:
+        with _StopFlag(handle_interrupt) as stop, progress:
             for ep in range(start, cfg.episodes):
                 row = _run_episode(env, learner, curriculum, cfg, ep, low, high)
                 row["wall_time_s"] = wall()
@@ -385,12 +418,38 @@ def _log_tb(writer, row: dict, ep: int) -> None:
             writer.add_scalar(k, float(v), ep)
 
 
+@dataclass(frozen=True)
+class TrainArgs(TrainConfig):
+    """``sesac train``: one run of one method on one mission, written to ``out``.
+
+    Running the same command on an existing folder resumes it from its last checkpoint.
+    """
+
+    restart: bool = False
+    """Start the run over: move the folder's earlier run files to OUT/replaced-<UTC time>/ (nothing is deleted)."""
+
+
+def _train_config(args: TrainConfig) -> TrainConfig:
+    """The :class:`TrainConfig` of ``sesac train``'s arguments (less the command's own options)."""
+    if type(args) is TrainConfig:
+        return args
+    return TrainConfig(**{f.name: getattr(args, f.name) for f in dataclasses.fields(TrainConfig)})
+
+
 def train_cli(cfg: TrainConfig) -> int:
-    """``sesac train``: run :func:`train`, print where the results are; the exit code."""
+    """``sesac train``: run :func:`train`, print where the results are; the exit code.
+
+    Ctrl-C is handled here (the episode finishes and a checkpoint is written); ``--restart``
+    (:class:`TrainArgs`) starts the run over."""
+    restart = bool(getattr(cfg, "restart", False))
+    cfg = _train_config(cfg)
     try:
-        summary = train(cfg)
+        summary = train(cfg, handle_interrupt=True, restart=restart)
     except (ConfigMismatchError, CheckpointError) as e:
         print(f"sesac train: {e}", file=sys.stderr)
+        return 2
+    except (RunLockedError, RunFolderError, EpisodesError) as e:
+        print(f"sesac train: error: {e}", file=sys.stderr)
         return 2
     except NonFiniteError as e:
         print(f"sesac train: error: {e}", file=sys.stderr)
@@ -398,6 +457,9 @@ def train_cli(cfg: TrainConfig) -> int:
     except RunWriteError as e:
         print(f"sesac train: error: {e}", file=sys.stderr)
         return 4
+    except KeyboardInterrupt:  # the second Ctrl-C: the episode in progress is lost, not the checkpoint
+        print("\nsesac train: aborted; the last checkpoint is intact: run the same command to resume", file=sys.stderr)
+        return 130
     if not summary.get("finished", False):
         print(f"stopped after episode {summary['episodes_done']}; run the same command to resume", file=sys.stderr)
         return 130

@@ -162,9 +162,10 @@ TRAIN_OPTIONS = ("angle_encoding", "distance_encoding", "pam_overshoot", "mtcm_a
 
 def _split_list(text: str, what: str) -> list[str]:
     items = [t.strip() for t in text.split(",")]
-    items = [t for t in items if t]
-    if not items:
+    if not any(items):
         raise GridError(f"--{what} is empty; give a comma-separated list")
+    if not all(items):
+        raise GridError(f"--{what} has an empty name in {text!r}; give a comma-separated list without empty items")
     dupes = sorted({t for t in items if items.count(t) > 1})
     if dupes:
         raise GridError(f"--{what} lists {', '.join(dupes)} more than once")
@@ -247,7 +248,8 @@ def train_run(spec: RunSpec) -> None:
         wind=spec.wind,
         **dict(spec.options),
     )
-    train(cfg)
+    # A worker is a command line's run: Ctrl-C (the terminal's, or Ray's cancel) checkpoints it.
+    train(cfg, handle_interrupt=True)
 
 
 # Set in a pool worker by its initializer: the pool's shared "stop" event. Once Ctrl-C has reached

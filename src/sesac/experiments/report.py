@@ -603,7 +603,7 @@ def report_cli(args: ReportArgs) -> int:
     try:
         out, grid = write_report(args)
     except GridError as err:
-        print(f"sesac report: {err}", file=sys.stderr)
+        print(f"sesac report: error: {' '.join(str(err).split())}", file=sys.stderr)
         return 2
     for mr in grid.values():
         print("\n".join(status_lines(mr, args)))
