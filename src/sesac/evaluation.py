@@ -112,7 +112,7 @@ def read_run_config(run_dir: Path):
     except ConfigMismatchError as e:
         raise ValueError(f"cannot evaluate {run_dir}: {str(e).split('; ')[0].split(', so ')[0]}") from e
     except (TypeError, ValueError) as e:  # keys or values of no TrainConfig
-        raise ValueError(f"cannot evaluate {run_dir}: its {CONFIG_FILE} is not a configuration of this version "
+        raise ValueError(f"cannot evaluate {run_dir}: its {CONFIG_FILE} holds settings this version cannot use "
                          f"({type(e).__name__}: {' '.join(str(e).split())})") from e
 
 

@@ -284,7 +284,8 @@ def check_config(run_dir: Path, cfg: TrainConfig) -> dict[str, Any]:
 
 def check_resumable(run_dir: Path) -> None:
     """A checkpoint is resumed only beside the config.yaml and episodes.csv it belongs to (an
-    unreadable config.yaml is :func:`check_config`'s error)."""
+    unreadable config.yaml is :func:`check_config`'s error), the latter's rows whole
+    (:class:`EpisodesError`)."""
     if not (run_dir / CHECKPOINT_FILE).exists():
         return
     if not (run_dir / CONFIG_FILE).is_file():
@@ -297,6 +298,11 @@ def check_resumable(run_dir: Path) -> None:
             f"{run_dir} has a checkpoint but no episodes.csv, so the episodes before it are lost; "
             "nothing was changed. Restore episodes.csv, or use another --out."
         )
+    try:  # every row but a torn last one (truncate_episodes weighs that against the checkpoint)
+        episode_rows(run_dir / EPISODES_FILE, torn_last_ok=True)
+    except EpisodesError as e:
+        if "header" not in str(e):
+            raise
 
 
 RUN_FILES = (CONFIG_FILE, EPISODES_FILE, SUMMARY_FILE, POLICY_FILE, LAST_POLICY_FILE, FORK_FILE,
@@ -578,7 +584,7 @@ def episode_rows(path: str | Path, *, torn_last_ok: bool = False,
         why = "the row is cut short (no line break)" if last and torn else _bad_row(row, header, numbers)
         if why is None:
             continue
-        if last and torn_last_ok:
+        if last and torn and torn_last_ok:  # a write cut short; a whole line that is malformed is no such thing
             return header, rows[:-1], True
         raise EpisodesError(
             f"{path}, line {line}: a torn or malformed row ({why}); nothing was changed. "
@@ -697,9 +703,9 @@ def _policy_state(path: Path) -> Any:
         raise PolicyError(f"cannot read the policy {path}: the file is empty")
     try:
         state = serialization.msgpack_restore(data)
-    except msgpack.exceptions.OutOfData as e:
-        raise PolicyError(f"cannot read the policy {path}: the file is truncated") from e
     except Exception as e:  # msgpack's errors of damaged bytes (ExtraData, FormatError, ...)
+        if isinstance(e, msgpack.exceptions.OutOfData) or "incomplete input" in str(e):
+            raise PolicyError(f"cannot read the policy {path}: the file is truncated") from e
         raise PolicyError(f"cannot read the policy {path}: it is not a policy file of `sesac train` "
                           f"({type(e).__name__}); was it damaged?") from e
     if not isinstance(state, dict):

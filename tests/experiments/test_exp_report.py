@@ -196,3 +196,19 @@ def test_runs_with_the_same_scores_are_reported_as_one_run(tmp_path):
     assert "- seed 0: SAC, SAC-P and SAC-PC have the same score in every episode" in md
     assert "- seed 1:" not in md
     assert identical_runs(collect_runs(grid)["pam"]) == [(0, ["sac", "sac-p", "sac-pc"])]
+
+
+@pytest.mark.parametrize("damage", ["torn", "malformed"])
+def test_a_torn_or_malformed_episodes_row_is_one_error_line(tmp_path, capsys, damage):
+    grid = _grid(tmp_path, methods="sac", seeds="0")
+    path = run_dir(grid, "pam", "sac", 0) / "episodes.csv"
+    lines = path.read_text().splitlines(keepends=True)
+    if damage == "torn":  # a write cut short: the last row without its line break
+        path.write_text("".join(lines[:-1]) + lines[-1][: len(lines[-1]) // 2])
+    else:  # a row of the middle with 16 of its fields
+        lines[10] = ",".join(lines[10].split(",")[:16]) + "\n"
+        path.write_text("".join(lines))
+    assert report_cli(ReportArgs(dir=grid, figures=False)) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and err[0].startswith("sesac report: error: "), err
+    assert "episodes.csv, line" in err[0] and ("no line break" in err[0] or "16 of" in err[0]), err
