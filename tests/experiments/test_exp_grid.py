@@ -69,7 +69,7 @@ def test_every_run_of_a_grid_trains_on_its_start_distribution(tmp_path, monkeypa
     args = tyro.cli(CompareArgs, args=["--methods", "ppo,sesac", "--seeds", "0", "--episodes", "4", "--out",
                                        str(tmp_path), "--starts", "randomized", "--wind", "light", "--tau", "5e-3"])
     seen = []
-    monkeypatch.setattr(sesac.training, "train", seen.append)
+    monkeypatch.setattr(sesac.training, "train", lambda cfg, **kw: seen.append(cfg))
     for spec in parse_grid(args).runs:
         train_run(spec)
     assert [(c.method, c.starts, c.wind, c.tau) for c in seen] == [
@@ -343,7 +343,7 @@ def test_tau_reaches_every_sac_run_and_not_ppo(tmp_path, monkeypatch):
     from sesac.experiments import grid as grid_mod
 
     seen = {}
-    monkeypatch.setattr(sesac.training, "train", lambda cfg: seen.__setitem__(cfg.method, cfg.agent.sac.tau))
+    monkeypatch.setattr(sesac.training, "train", lambda cfg, **kw: seen.__setitem__(cfg.method, cfg.agent.sac.tau))
     g = parse_grid(_args(tmp_path, methods="ppo,sac-pc,sesac", seeds="0", tau=5e-3))
     for spec in g.runs:
         grid_mod.train_run(spec)
@@ -357,7 +357,7 @@ def test_mdp_options_reach_every_run_ppo_included(tmp_path, monkeypatch):
     from sesac.experiments import grid as grid_mod
 
     seen = {}
-    monkeypatch.setattr(sesac.training, "train", lambda cfg: seen.__setitem__(cfg.method, cfg))
+    monkeypatch.setattr(sesac.training, "train", lambda cfg, **kw: seen.__setitem__(cfg.method, cfg))
     g = parse_grid(_args(tmp_path, mission="mtcm", methods="ppo,sesac", seeds="0", angle_encoding="sincos",
                          mtcm_aspect_angle="2d", mtcm_success_ends=False, max_time_s=240.0, reward_scale=0.1,
                          shaping_scale=10.0))
@@ -373,3 +373,14 @@ def test_mdp_options_reach_every_run_ppo_included(tmp_path, monkeypatch):
         parse_grid(_args(tmp_path, mission="mtcm", pam_overshoot="passed"))
     with pytest.raises(GridError, match="--shaping-scale"):
         parse_grid(_args(tmp_path, shaping_scale=-1.0))
+
+
+def test_a_grid_worker_handles_ctrl_c_as_the_command_line_does(tmp_path, monkeypatch):
+    import sesac.training
+    from sesac.experiments import grid as grid_mod
+
+    seen = []
+    monkeypatch.setattr(sesac.training, "train", lambda cfg, **kw: seen.append(kw))
+    for spec in parse_grid(_args(tmp_path, methods="sac", seeds="0")).runs:
+        grid_mod.train_run(spec)
+    assert seen == [{"handle_interrupt": True}]  # the library's default leaves SIGINT alone
