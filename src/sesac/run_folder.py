@@ -14,6 +14,8 @@ RUN/
   fork.json            with --fork-from: the run and checkpoint episode it started from, and the
                        settings it changed
   eval/                what ``sesac evaluate RUN`` writes
+  .lock                the lock of the process writing the folder (:mod:`sesac.run_lock`)
+  replaced-<UTC time>/ the files of a run started over with ``--restart`` (:func:`replace_run_files`)
 ```
 
 docs/INTERFACES.md describes each file. ``sesac train`` writes the folder, ``sesac evaluate``,
@@ -335,7 +337,8 @@ def _describe_files(run_dir: Path, names: list[str]) -> str:
             except (OSError, csv.Error):
                 pass
         if path.is_dir():
-            shown.append(f"{name}/ ({sum(1 for p in path.rglob('*') if p.is_file())} files)")
+            n = sum(1 for p in path.rglob("*") if p.is_file())
+            shown.append(f"{name}/ ({n} file{'' if n == 1 else 's'})")
         else:
             shown.append(name)
     return ", ".join(shown)

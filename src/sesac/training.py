@@ -17,7 +17,12 @@ the command's configuration is an error naming the fields; so is an unreadable c
 checkpoint without a readable ``config.yaml`` or without ``episodes.csv`` (nothing is deleted).
 The one setting that may change is ``episodes``, upward: the run, finished or not, goes on from
 its last checkpoint (a finished run's is at its last episode) to the new count. Ctrl-C finishes
-the episode in progress, writes a checkpoint and exits (a second Ctrl-C aborts at once).
+the episode in progress, writes a checkpoint and exits (a second Ctrl-C aborts at once); that is
+the command line's (``handle_interrupt``), the library leaves SIGINT to its caller.
+
+One writer per folder: the run holds ``RUN/.lock`` throughout (:mod:`sesac.run_lock`). A folder
+with a run's files but no checkpoint is refused; ``sesac train --restart`` moves them to
+``RUN/replaced-<UTC time>/`` and starts over.
 """
 
 from __future__ import annotations
