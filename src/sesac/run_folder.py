@@ -573,8 +573,12 @@ def episode_rows(path: str | Path, *, torn_last_ok: bool = False,
             text = f.read()
     except (OSError, UnicodeDecodeError) as e:
         raise EpisodesError(f"cannot read {path}: {getattr(e, 'strerror', None) or e}") from e
+    lines = text.splitlines(keepends=True)
     try:
-        table = list(csv.reader(text.splitlines(keepends=True)))
+        if '"' in text:
+            table = list(csv.reader(lines))
+        else:  # no quoted field: csv's reading is the split at commas, which is three times faster
+            table = [line.rstrip("\r\n").split(",") for line in lines]
     except csv.Error as e:
         raise EpisodesError(f"{path} is not a CSV file ({e}); nothing was changed") from e
     header = table[0] if table else []
@@ -636,15 +640,27 @@ def read_episodes(path: str | Path) -> pd.DataFrame:
     path = Path(path)
     if path.is_dir():
         path = path / EPISODES_FILE
-    header, rows, _ = episode_rows(path, numbers=False)
+    _check_shape(path)
     df = pd.read_csv(path, keep_default_na=True)
     for name in df.columns:  # a column of numbers that pandas could not read as numbers
         if name not in TEXT_COLUMNS and not pd.api.types.is_numeric_dtype(df[name]):
-            for line, row in enumerate(rows, start=2):
-                why = _bad_row(row, header)
-                if why is not None:
-                    raise EpisodesError(f"{path}, line {line}: a malformed row ({why})")
+            episode_rows(path)  # raises, naming the line
     return check_episodes(df, source=str(path))
+
+
+def _check_shape(path: Path) -> None:
+    """:func:`episode_rows`'s checks of the field counts and of a torn last row, at the speed of
+    counting commas where no field is quoted (reading each row with csv tripled the time
+    :func:`read_episodes` takes over the committed runs' logs)."""
+    try:
+        with open(path, newline="") as f:
+            text = f.read()
+    except (OSError, UnicodeDecodeError):
+        text = '"'  # episode_rows says why
+    lines = text.splitlines()
+    if '"' in text or not lines or not text.endswith(("\n", "\r")) \
+            or any(line.count(",") != lines[0].count(",") for line in lines):
+        episode_rows(path, numbers=False)  # the slow reading, which names the line
 
 
 # ---- trajectories, policy, summary ----------------------------------------------------------------
