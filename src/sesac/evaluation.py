@@ -302,13 +302,14 @@ def evaluate_suite(run_dir: str | Path, suite: str, episodes: int, out: str | Pa
         env = sesac.envs.make(cfg.mission, **fly_on_settings(cfg.mission, cfg.env_settings, fly_on_s))
     final = Schedule.for_mission(cfg.mission, cfg.agent.curriculum).levels[-1]
     act, to_env, checkpoint_ep = policy_pilot(run_dir, env, actor_file=actor)
-    outcomes = fly_suite(env, act, suite_episodes(cfg.mission, suite, episodes), final, to_env=to_env, fly_on_s=fly_on_s)
-    summary = {"run_dir": str(run_dir), "mission": cfg.mission, "method": cfg.method, "seed": cfg.seed,
-               "trained_on": trained_on, "suite": suite,
-               "actor": actor} | ({"checkpoint_episode": checkpoint_ep} if actor == "checkpoint" else {}) \
-        | summarize_suite(outcomes, fly_on_s)
     out_dir = eval_dir(run_dir, out, suite, actor, episode=checkpoint_ep, fly_on_s=fly_on_s)
-    with RunLock(out_dir, "evaluation folder"):
+    with RunLock(out_dir, "evaluation folder"):  # from the first flight on: a second one is refused at once
+        outcomes = fly_suite(env, act, suite_episodes(cfg.mission, suite, episodes), final, to_env=to_env,
+                             fly_on_s=fly_on_s)
+        summary = {"run_dir": str(run_dir), "mission": cfg.mission, "method": cfg.method, "seed": cfg.seed,
+                   "trained_on": trained_on, "suite": suite,
+                   "actor": actor} | ({"checkpoint_episode": checkpoint_ep} if actor == "checkpoint" else {}) \
+            | summarize_suite(outcomes, fly_on_s)
         summary["files"] = write_suite(outcomes, summary, out_dir,
                                        f"{cfg.mission} {cfg.method} seed {cfg.seed}, {suite} suite")
     return summary
