@@ -24,7 +24,7 @@ import jax  # noqa: E402
 import numpy as np  # noqa: E402
 
 from sesac.agents.sac import SACLearner  # noqa: E402
-from sesac.config import preset  # noqa: E402
+from sesac.presets import preset  # noqa: E402
 
 
 def filled_learner(method: str, n_transitions: int = 20_000, seed: int = 0) -> SACLearner:

@@ -17,7 +17,7 @@ LAYERS: tuple[tuple[str, ...], ...] = (
     ("sesac.hooks", "sesac.threads", "sesac.viz"),
     ("sesac.sim",),
     ("sesac", "sesac.envs"),  # importing the package registers the environments
-    ("sesac.checks", "sesac.config"),  # the checks of --aircraft read the JSBSim data
+    ("sesac.checks", "sesac.config", "sesac.presets", "sesac.train_config", "sesac.options"),  # --aircraft reads JSBSim
     ("sesac.agents", "sesac.pilots"),
     ("sesac.curriculum", "sesac.metrics", "sesac.rollout", "sesac.run_folder", "sesac.suites"),
     ("sesac.training", "sesac.evaluation", "sesac.fly"),

@@ -200,22 +200,23 @@ def test_train_records_the_start_distribution_and_resumes_with_it(tmp_path):
 
     from tests.test_training import cfg_for, toy
 
-    from sesac.config import TrainConfig
+    from sesac.train_config import TrainConfig
     from sesac.training import ConfigMismatchError, make_env, train
 
-    env = make_env(TrainConfig(mission="mtcm", starts="randomized", wind="light"))
+    env = make_env(TrainConfig.of("mtcm", "sesac", {"env.starts": "randomized", "env.wind": "light"}))
     assert env.unwrapped.config.starts == sesac.envs.start_ranges("mtcm", "randomized", "light")
     cfg = cfg_for(tmp_path, episodes=2, starts="randomized", wind="moderate")
     train(cfg, env=toy())
     saved = yaml.safe_load((cfg.out / "config.yaml").read_text())
-    assert saved["starts"] == "randomized" and saved["wind"] == "moderate"
-    with pytest.raises(ConfigMismatchError, match="starts"):
+    assert saved["env"]["starts"] == "randomized" and saved["env"]["wind"] == "moderate"
+    with pytest.raises(ConfigMismatchError, match="env.starts"):
         train(cfg_for(tmp_path, episodes=3, wind="moderate"), env=toy())
     # A run folder from before these settings existed resumes as nominal and calm.
     old = cfg_for(tmp_path, "old", episodes=2)
     train(old, env=toy())
     text = (old.out / "config.yaml").read_text()
     (old.out / "config.yaml").write_text("".join(
-        line for line in text.splitlines(keepends=True) if not line.startswith(("starts:", "wind:"))))
+        line for line in text.splitlines(keepends=True) if not line.startswith(("  starts:", "  wind:"))))
+    assert "\n  starts:" not in (old.out / "config.yaml").read_text()
     train(cfg_for(tmp_path, "old", episodes=3), env=toy())
     assert len((old.out / "episodes.csv").read_text().splitlines()) == 4

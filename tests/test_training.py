@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import csv
+import dataclasses
 import json
 import os
 import signal
@@ -14,13 +15,16 @@ import yaml
 
 import sesac.run_folder as run_folder
 import sesac.training as training
-from sesac.config import TrainConfig
 from sesac.evaluation import evaluate
 from sesac.metrics import first_convergent_episode, summarize
+from sesac.options import FLAT_NAMES
 from sesac.run_folder import CSV_COLUMNS, CheckpointError, ConfigMismatchError, read_episodes
+from sesac.train_config import TrainConfig
 from sesac.training import train
 from sesac.viz.trajectory import Trajectory
 from tests.toy_env import ToyReachEnv
+
+RUN_FIELDS = {f.name for f in dataclasses.fields(TrainConfig)} - {"env", "agent"}
 
 
 def toy() -> ToyReachEnv:
@@ -29,12 +33,14 @@ def toy() -> ToyReachEnv:
 
 
 def cfg_for(tmp_path, name="run", **kw) -> TrainConfig:
-    base = dict(
-        mission="pam", method="sesac", episodes=10, seed=0, out=tmp_path / name, learning_starts=30,
-        checkpoint_every=4, trajectory_every=5, progress=False, batch_size=16, ppo_n_steps=40,
-    )
+    """A short run of the toy task; a setting of a section is named by its field
+    (``tau=...``: ``agent.sac.tau``, as :data:`sesac.options.FLAT_NAMES` places it)."""
+    base = dict(mission="pam", method="sesac", episodes=10, seed=0, out=tmp_path / name, checkpoint_every=4,
+                trajectory_every=5, progress=False, learning_starts=30, batch_size=16, ppo_n_steps=40)
     base.update(kw)
-    return TrainConfig(**base)
+    run = {k: base.pop(k) for k in list(base) if k in RUN_FIELDS}
+    changes = {path: v for k, v in base.items() for path in FLAT_NAMES[k]}
+    return TrainConfig.of(run.pop("mission"), run.pop("method"), changes, **run)
 
 
 def rows(run_dir) -> list[dict]:
@@ -184,7 +190,8 @@ def test_cli_smoke_writes_every_file(tmp_path, monkeypatch, capsys):
     monkeypatch.setattr(training, "make_env", lambda cfg: toy())
     out = tmp_path / "cli"
     args = ["train", "--mission", "pam", "--method", "sesac", "--episodes", "11", "--seed", "0", "--out", str(out),
-            "--learning-starts", "20", "--checkpoint-every", "5", "--trajectory-every", "5", "--batch-size", "16"]
+            "--agent.sac.learning-starts", "20", "--checkpoint-every", "5", "--trajectory-every", "5",
+            "--agent.sac.batch-size", "16"]
     assert main(args) == 0
     assert "results in" in capsys.readouterr().out
     cfg = yaml.safe_load((out / "config.yaml").read_text())

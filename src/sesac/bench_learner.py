@@ -61,7 +61,7 @@ class _Ours:
         import jax
 
         from sesac.agents.sac import SACLearner
-        from sesac.config import preset
+        from sesac.presets import preset
 
         self.jax = jax
         cfg = preset("sac")
@@ -198,12 +198,12 @@ def _rate(side, seconds: float, chunk: int = 100) -> tuple[int, float]:
 
 def bench_training_run(mission: str = "pam", episodes: int = 3, method: str = "sesac") -> dict[str, Any]:
     """Environment steps per second of a short training run (updates from the second episode)."""
-    from sesac.config import TrainConfig
+    from sesac.train_config import TrainConfig
     from sesac.training import train
 
     with tempfile.TemporaryDirectory() as tmp:
-        cfg = TrainConfig(mission=mission, method=method, episodes=episodes, out=Path(tmp) / "run",
-                          learning_starts=1, progress=False, trajectory_every=0)
+        cfg = TrainConfig.of(mission, method, {"agent.sac.learning_starts": 1}, episodes=episodes,
+                             out=Path(tmp) / "run", progress=False, trajectory_every=0)
         s = train(cfg)
     return {
         "mission": mission,

@@ -1,7 +1,7 @@
 """Checks of command-line input, each failing with a one-line :class:`ValueError`.
 
 Every message names the option, the value given and what is allowed, e.g.
-``--tau must be in (0, 1], got 2.0``; ``sesac.cli.main`` prints it as
+``--agent.sac.tau must be in (0, 1], got 2.0``; ``sesac.cli.main`` prints it as
 ``sesac <command>: error: <message>`` and exits with 2, before any work starts.
 
 Range checks (:func:`require`) are cheap and pure: the argument dataclasses call them from
@@ -29,12 +29,13 @@ def finite(x: float) -> bool:
     return math.isfinite(x)
 
 
-def check_rates(agent_hz: int, sim_hz: int) -> None:
-    """``--sim-hz`` positive and ``--agent-hz`` one of its divisors (whole simulation steps per action)."""
-    require(sim_hz >= 1, "--sim-hz", sim_hz, "at least 1")
+def check_rates(agent_hz: int, sim_hz: int, prefix: str = "--") -> None:
+    """``--sim-hz`` positive and ``--agent-hz`` one of its divisors (whole simulation steps per
+    action); ``prefix`` is how the options are spelled before their names (``--env.``)."""
+    require(sim_hz >= 1, f"{prefix}sim-hz", sim_hz, "at least 1")
     divisors = [d for d in range(1, sim_hz + 1) if sim_hz % d == 0]
     shown = ", ".join(map(str, divisors)) if len(divisors) <= 24 else f"{divisors[0]}, ..., {divisors[-1]}"
-    require(agent_hz in divisors, "--agent-hz", agent_hz, f"a divisor of --sim-hz {sim_hz} ({shown})")
+    require(agent_hz in divisors, f"{prefix}agent-hz", agent_hz, f"a divisor of {prefix}sim-hz {sim_hz} ({shown})")
 
 
 def check_fly_on(fly_on: float | None, suite: str | None) -> None:

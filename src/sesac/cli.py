@@ -9,6 +9,8 @@ import importlib
 import os
 import sys
 
+from sesac.options import UsageError, parse_with_tyro
+
 # name -> (module, dataclass of arguments, function taking that dataclass, one-line help)
 COMMANDS: dict[str, tuple[str, str, str, str]] = {
     "fly": ("sesac.fly", "FlyArgs", "fly", "fly one episode with a random or scripted pilot"),
@@ -26,67 +28,12 @@ def _usage() -> str:
     return "\n".join(lines)
 
 
-class UsageError(Exception):
-    """Bad command-line input, already worded as one line for the user."""
-
-
-def _name(arg) -> str:
-    """How the user spells an argument: ``--seed``, or the metavar of a positional one."""
-    lowered = arg.lowered
-    return str(lowered.metavar) if arg.is_positional() else "/".join(lowered.name_or_flags)
-
-
-def _one_line(event) -> str | None:
-    """One line for a tyro parse failure, or None to leave it to tyro's own (boxed) message."""
-    from tyro import _errors as te
-
-    if isinstance(event, te.InstantiationFailure):
-        # A ValueError of a dataclass's __post_init__ (argument None: our message names the
-        # option) or a value tyro could not convert (then the first line of its reason).
-        message = event.message.strip().splitlines()[0] if event.message.strip() else "invalid value"
-        if event.argument is None:
-            return message
-        return f"{_name(event.argument)} expects {event.argument.lowered.metavar}: {message}"
-    if isinstance(event, te.InvalidChoice):
-        return f"{_name(event.argument)} must be one of {', '.join(event.choices)}, got {event.value!r}"
-    if isinstance(event, te.BadValue):
-        if event.offending_value is None:
-            return f"{_name(event.argument)} expects a value ({event.argument.lowered.metavar})"
-        return f"{_name(event.argument)} takes no value, got {event.offending_value!r}"
-    if isinstance(event, te.UnrecognizedArgs):
-        return f"unrecognized arguments: {' '.join(event.tokens)}"
-    if isinstance(event, te.MissingArgs):
-        return f"missing argument(s): {', '.join(_name(a.arg) for a in event.missing_arguments)}"
-    return None
-
-
-def _raise_usage_error(event) -> None:
-    try:
-        message = _one_line(event)
-    except Exception:  # noqa: BLE001  (tyro's private event types changed: keep its own message)
-        return
-    if message is not None:
-        raise UsageError(message)
-
-
-def _parse(args_cls, argv: list[str], prog: str, description: str):
-    """tyro's parse of ``argv`` into ``args_cls``, its failures raised as :class:`UsageError`.
-
-    tyro prints a multi-line box for a bad value, including for a ValueError raised in
-    ``__post_init__``; its parse-error hook (``tyro._errors.on_parse_error``, private, so used
-    only where present) lets us turn each into one line instead.
-    """
-    import contextlib
-
-    import tyro
-
-    try:
-        from tyro._errors import on_parse_error
-        hook = on_parse_error(_raise_usage_error)
-    except ImportError:  # an older tyro: its own message, still exit code 2 and no traceback
-        hook = contextlib.nullcontext()
-    with hook:
-        return tyro.cli(args_cls, args=argv, prog=prog, description=description)
+PARSERS: dict[str, tuple[str, str]] = {
+    "train": ("sesac.options", "parse_train"),
+    "compare": ("sesac.experiments.grid", "parse_compare"),
+}
+"""Commands parsed by a function (argv, prog, description) -> arguments rather than by tyro on
+their dataclass alone: ``train`` takes its defaults from the method; both hint at old names."""
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -108,7 +55,12 @@ def main(argv: list[str] | None = None) -> int:
     module = importlib.import_module(module_name)
     args_cls = getattr(module, args_name)
     try:
-        args = _parse(args_cls, rest, prog=f"sesac {name}", description=help_)
+        if name in PARSERS:
+            parser_module, parser_name = PARSERS[name]
+            parse = getattr(importlib.import_module(parser_module), parser_name)
+            args = parse(rest, prog=f"sesac {name}", description=help_)
+        else:
+            args = parse_with_tyro(args_cls, rest, prog=f"sesac {name}", description=help_)
         if hasattr(args, "validate"):
             args.validate()
     except (UsageError, ValueError) as e:

@@ -263,9 +263,9 @@ def evaluate_suite(run_dir: str | Path, suite: str, episodes: int, out: str | Pa
 
     run_dir = Path(run_dir)
     cfg = load_train_config(run_dir)
-    trained_on = {"starts": cfg.starts, "wind": cfg.wind}
+    trained_on = {"starts": cfg.env.starts, "wind": cfg.env.wind}
     # The suite gives every episode its start and weather; the run's own distribution plays no part.
-    cfg = dataclasses.replace(cfg, starts="nominal", wind="none")
+    cfg = dataclasses.replace(cfg, env=dataclasses.replace(cfg.env, starts="nominal", wind="none"))
     if fly_on_s is None:
         env = make_env(cfg)
     else:

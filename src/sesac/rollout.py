@@ -149,7 +149,7 @@ def episode_seed(seed: int, episode: int) -> int:
 
 
 def make_env(cfg):
-    """The environment of a run's :class:`~sesac.config.TrainConfig`: its mission, simulation
+    """The environment of a run's :class:`~sesac.train_config.TrainConfig`: its mission, simulation
     settings and MDP options (``cfg.env_settings``)."""
     import sesac.envs
 

@@ -2,7 +2,7 @@
 
 ```
 RUN/
-  config.yaml          the resolved configuration: the TrainConfig fields, then the agent section
+  config.yaml          the resolved configuration (version 2): the run's settings, env, agent
   episodes.csv         one row per finished episode (CSV_COLUMNS), flushed every episode
   tb/                  TensorBoard event files
   checkpoints/latest.npz   the latest checkpoint, written atomically
@@ -34,7 +34,7 @@ import json
 import math
 import os
 import shutil
-from dataclasses import fields
+from dataclasses import MISSING, fields, is_dataclass
 from pathlib import Path
 from typing import Any
 
@@ -42,8 +42,9 @@ import numpy as np
 import pandas as pd
 import yaml
 
-from sesac.config import TrainConfig, to_dict
+from sesac.config import AgentConfig, EnvConfig, plain, to_dict
 from sesac.metrics import check_episodes
+from sesac.train_config import TrainConfig
 
 CONFIG_FILE = "config.yaml"
 EPISODES_FILE = "episodes.csv"
@@ -105,11 +106,18 @@ def is_finished(run_dir: str | Path) -> bool:
 
 
 # ---- config.yaml --------------------------------------------------------------------------------
+CONFIG_VERSION = 2
+"""The layout ``config.yaml`` is written in: the run's own settings, then the ``env`` and
+``agent`` sections, each whole. Files without a version are the flat layout of earlier versions."""
+
+_RUN_FIELDS = tuple(f.name for f in fields(TrainConfig) if f.name not in ("env", "agent", "out"))
+
+
 def config_dict(cfg: TrainConfig) -> dict[str, Any]:
-    """The resolved configuration as ``config.yaml`` holds it: the command's fields and ``agent``."""
-    d = to_dict(cfg)
+    """The resolved configuration as ``config.yaml`` holds it: the version, the run's own
+    settings, ``env`` and ``agent``."""
+    d = {"version": CONFIG_VERSION, **to_dict(cfg)}
     del d["out"]
-    d["agent"] = to_dict(cfg.agent)
     return d
 
 
@@ -124,68 +132,84 @@ def write_config(run_dir: Path, cfg: TrainConfig) -> None:
     _write_yaml(Path(run_dir) / CONFIG_FILE, config_dict(cfg))
 
 
-ADDED_SETTINGS = {
-    "starts": "nominal", "wind": "none", "critic_layer_norm": None,
-    # The MDP options: the runs before them flew our readings at the missions' time limits, and
-    # trained on the environment's rewards.
-    "angle_encoding": "raw", "pam_overshoot": "aa", "mtcm_aspect_angle": "3d", "mtcm_success_ends": True,
-    "mtcm_cone_reward": "every",
-    "max_time_s": None, "reward_scale": None, "shaping_scale": None, "critic_lr_final": None,
-    "replay_capacity": None, "updates_per_step": None, "ppo_normalize_reward": None,
-    "distance_encoding": "linear", "actor_average": None, "cool_down_counts": None,
-    "mirror": None, "positive_min_size": None, "alpha_max": None, "q_target_max": None, "fork_from": None,
-    "encoder_init": None,
-}
-"""Settings newer than some run folders, with the value a folder without them was made with."""
+def _upgrade_flat(saved: dict[str, Any]) -> dict[str, Any]:
+    """A ``config.yaml`` of the flat layout (no version) in version 2's.
 
-ADDED_NETWORK_SETTINGS = {"critic_layer_norm": False, "encoder_init": "mean"}
-"""The same for the ``agent.network`` section."""
-
-ADDED_AGENT_SETTINGS = {"reward_scale": 1.0, "shaping_scale": 1.0}
-"""The same for the ``agent`` section."""
-
-ADDED_SAC_SETTINGS = {"relabel": False, "positive_reset_on_level_up": False, "critic_lr_final": None,
-                      "updates_per_step": 1, "actor_average": None, "cool_down_counts": "every-level",
-                      "mirror": 0.0, "positive_min_size": None, "alpha_max": None, "q_target_max": None}
-"""The same for the ``agent.sac`` section (results/grid was made before either)."""
-
-ADDED_PPO_SETTINGS = {"normalize_reward": False}
-"""The same for the ``agent.ppo`` section."""
-
-
-def upgrade_config(saved: dict[str, Any]) -> dict[str, Any]:
-    """A ``config.yaml`` mapping of any version in the current layout.
-
-    Earlier versions recorded ``out``, the folder's own path (dropped: the folder is where it
-    lies), named the update schedule ``updates`` (now ``update_schedule``: ``updates`` is the
-    count of gradient steps in episodes.csv), kept the curriculum as one flat section of
-    ``pam_*`` and ``mtcm_*`` fields (now a ``pam`` and an ``mtcm`` section), and had no ``starts``
-    and ``wind`` (those runs started at the paper's start in calm air: ``ADDED_SETTINGS``), no
-    critic LayerNorm (``ADDED_NETWORK_SETTINGS``), no relabeling nor positive-buffer reset in
-    the ``sac`` section (``ADDED_SAC_SETTINGS``, with the gradient steps per environment step),
-    no reward normalization in the ``ppo`` section (``ADDED_PPO_SETTINGS``), and none of the MDP options (angle encoding,
-    the missions' readings, time limit, reward scale: ``ADDED_SETTINGS`` and
-    ``ADDED_AGENT_SETTINGS``).
+    The flat layout kept the run's settings, the environment's and overrides of the learner's
+    (:data:`sesac.options.FLAT_NAMES`) side by side at the top, and the resolved learner in
+    ``agent``. Each environment setting moves to ``env``; the update schedule and the learning
+    start move to ``agent.sac``; an override is dropped, its value being in ``agent`` already.
+    Older files also recorded ``out``, the folder's own path (dropped: the folder is where it
+    lies), named the update schedule ``updates``, and kept the curriculum as one section of
+    ``pam_*`` and ``mtcm_*`` fields (now a ``pam`` and an ``mtcm`` section).
     """
+    from sesac.options import FLAT_NAMES
+
     renamed = {"updates": "update_schedule"}
-    upgraded = ADDED_SETTINGS | {renamed.get(k, k): v for k, v in saved.items() if k != "out"}
-    agent = upgraded.get("agent")
-    curriculum = agent.get("curriculum") if isinstance(agent, dict) else None
+    flat = {renamed.get(k, k): v for k, v in saved.items() if k not in ("out", "agent")}
+    agent = dict(saved.get("agent") or {})
+    curriculum = agent.get("curriculum")
     if isinstance(curriculum, dict) and any(k.startswith(("pam_", "mtcm_")) for k in curriculum):
         nested: dict[str, Any] = {}
         for key, value in curriculum.items():
             mission, _, name = key.partition("_")
             nested.setdefault(mission, {})[name] = value
-        upgraded["agent"] = agent = dict(agent, curriculum=nested)
-    if isinstance(agent, dict):
-        upgraded["agent"] = agent = ADDED_AGENT_SETTINGS | agent
-        if isinstance(agent.get("sac"), dict):
-            upgraded["agent"] = agent = dict(agent, sac=ADDED_SAC_SETTINGS | agent["sac"])
-        if isinstance(agent.get("ppo"), dict):
-            upgraded["agent"] = agent = dict(agent, ppo=ADDED_PPO_SETTINGS | agent["ppo"])
-    network = agent.get("network") if isinstance(agent, dict) else None
-    if isinstance(network, dict):
-        upgraded["agent"] = dict(agent, network=ADDED_NETWORK_SETTINGS | network)
+        agent["curriculum"] = nested
+    upgraded: dict[str, Any] = {"version": CONFIG_VERSION}
+    sections: dict[str, Any] = {"env": {}, "agent": agent}
+    for key, value in flat.items():
+        if key in _RUN_FIELDS:
+            upgraded[key] = value
+            continue
+        if key not in FLAT_NAMES:  # not ours: kept, so that a check against it names it
+            upgraded[key] = value
+            continue
+        for path in FLAT_NAMES[key]:
+            *heads, name = path.split(".")
+            d = sections
+            for head in heads:
+                d = d.setdefault(head, {})
+            if name not in d and value is not None:  # an override's value is in the agent section
+                d[name] = value
+    return upgraded | sections
+
+
+def _filled(saved: dict[str, Any], default: Any) -> dict[str, Any]:
+    """``saved`` with every field of the dataclass value ``default`` that it lacks, at the
+    default's value: a setting newer than the file was not in use when it was written."""
+    out = dict(saved)
+    for f in fields(default):
+        value = getattr(default, f.name)
+        if f.name not in out:
+            out[f.name] = plain(value)
+        elif is_dataclass(value) and isinstance(out[f.name], dict):
+            out[f.name] = _filled(out[f.name], value)
+    return out
+
+
+def upgrade_config(saved: dict[str, Any]) -> dict[str, Any]:
+    """A ``config.yaml`` mapping of any version in the current layout, every setting present.
+
+    One step reads the flat layout of every earlier version (:func:`_upgrade_flat`); then a
+    setting the file lacks takes its default, which a new setting must choose as what the runs
+    before it did. A version newer than :data:`CONFIG_VERSION` is an error.
+    """
+    version = saved.get("version", 1)
+    if not isinstance(version, int) or version > CONFIG_VERSION:
+        raise ConfigMismatchError(
+            f"config.yaml has version {version!r}, newer than this sesac reads ({CONFIG_VERSION}); upgrade sesac"
+        )
+    upgraded = _upgrade_flat(saved) if version < CONFIG_VERSION else dict(saved)
+    # Every version wrote the run's identity (mission, method, episodes, seed): a file without it
+    # is not a run's, and gets none invented.
+    defaults = {f.name: f.default for f in fields(TrainConfig)
+                if f.name in _RUN_FIELDS and f.name not in ("mission", "method", "episodes", "seed")}
+    upgraded = {"version": CONFIG_VERSION} | {k: plain(v) for k, v in defaults.items()} | upgraded
+    for name, default in (("env", EnvConfig()), ("agent", AgentConfig())):
+        section = upgraded.get(name, {})
+        if not isinstance(section, dict):
+            raise ConfigMismatchError(f"config.yaml's {name} is not a section (YAML mapping)")
+        upgraded[name] = _filled(section, default)
     return upgraded
 
 
@@ -193,7 +217,8 @@ def read_config(run_dir: str | Path) -> dict[str, Any]:
     """``run_dir/config.yaml`` in the current layout; :class:`ConfigMismatchError` if unreadable."""
     path = Path(run_dir) / CONFIG_FILE
     try:
-        saved = yaml.safe_load(path.read_text())
+        # libyaml's safe loader where installed: the same safe subset, some 10 times faster.
+        saved = yaml.load(path.read_text(), Loader=getattr(yaml, "CSafeLoader", yaml.SafeLoader))
     except (OSError, UnicodeDecodeError, yaml.YAMLError) as e:
         raise ConfigMismatchError(
             f"cannot read {path} ({type(e).__name__}), so the run cannot be checked against this command; "
@@ -204,14 +229,16 @@ def read_config(run_dir: str | Path) -> dict[str, Any]:
             f"{path} is not a configuration (YAML mapping), so the run cannot be checked against this command; "
             "nothing was changed. Restore the file, or use another --out."
         )
-    return upgrade_config(saved)
+    try:
+        return upgrade_config(saved)
+    except ConfigMismatchError as e:
+        raise ConfigMismatchError(f"{path}: {e}") from None
 
 
 def config_value(saved: dict[str, Any], key: str) -> Any:
     """The value of ``key`` in a resolved config: top level first, then nested sections, breadth first.
 
-    None values are skipped (an unset override such as the top-level ``success_score`` leaves
-    the value to the agent section); None comes back when no section has a value.
+    None values are skipped; None comes back when no section has a value.
     """
     queue: list[dict[str, Any]] = [saved]
     while queue:
@@ -222,11 +249,31 @@ def config_value(saved: dict[str, Any], key: str) -> Any:
     return None
 
 
+def _section(cls, saved: dict[str, Any], where: str):
+    """The dataclass ``cls`` of a ``config.yaml`` section (lists as tuples, sections recursively)."""
+    known = {f.name: f for f in fields(cls)}
+    unknown = sorted(set(saved) - set(known))
+    if unknown:
+        raise ConfigMismatchError(f"config.yaml's {where} has no setting {unknown[0]!r} in this version of sesac")
+    values = {}
+    for name, value in saved.items():
+        default = known[name].default_factory() if known[name].default_factory is not MISSING else known[name].default
+        if is_dataclass(default) and isinstance(value, dict):
+            value = _section(type(default), value, f"{where}.{name}")
+        elif isinstance(value, list):
+            value = tuple(value)
+        values[name] = value
+    return cls(**values)
+
+
 def load_train_config(run_dir: str | Path) -> TrainConfig:
-    """The :class:`~sesac.config.TrainConfig` of the run in ``run_dir`` (its ``out`` is ``run_dir``)."""
+    """The :class:`~sesac.train_config.TrainConfig` of the run in ``run_dir`` (its ``out`` is ``run_dir``)."""
     saved = read_config(run_dir)
-    names = {f.name for f in fields(TrainConfig)}
-    return TrainConfig(**{k: v for k, v in saved.items() if k in names}, out=Path(run_dir))
+    run = {k: saved[k] for k in _RUN_FIELDS if k in saved}
+    if run.get("fork_from") is not None:
+        run["fork_from"] = Path(run["fork_from"])
+    return TrainConfig(**run, env=_section(EnvConfig, saved["env"], "env"),
+                       agent=_section(AgentConfig, saved["agent"], "agent"), out=Path(run_dir))
 
 
 def _flatten(d: dict, prefix: str = "") -> dict[str, Any]:

@@ -39,11 +39,11 @@ from sesac import run_folder
 from sesac.agents import make_learner
 from sesac.agents.networks import to_env_action
 from sesac.agents.reward_scale import RewardScale
-from sesac.config import TrainConfig
 from sesac.curriculum import Schedule, StepwiseCurriculum
 from sesac.metrics import summarize
 from sesac.rollout import episode_seed, make_env, rollout
 from sesac.run_folder import CheckpointError, ConfigMismatchError
+from sesac.train_config import TrainConfig
 
 __all__ = [
     "TrainConfig", "train", "train_cli", "episode_seed", "ConfigMismatchError", "CheckpointError", "NonFiniteError",
@@ -175,8 +175,8 @@ def train(
     low, high = env.action_space.low, env.action_space.high
     learner = make_learner(
         agent_cfg, obs_shape, int(np.prod(env.action_space.shape)), cfg.seed,
-        update_schedule=cfg.update_schedule, learning_starts=cfg.learning_starts, mission=cfg.mission,
-        success_ends=cfg.mtcm_success_ends, cone_reward=cfg.mtcm_cone_reward,
+        update_schedule=agent_cfg.sac.update_schedule, learning_starts=agent_cfg.sac.learning_starts,
+        mission=cfg.mission, success_ends=cfg.env.mtcm_success_ends, cone_reward=cfg.env.mtcm_cone_reward,
     )
     schedule = Schedule.for_mission(cfg.mission, agent_cfg.curriculum)
     if agent_cfg.stepwise_curriculum:

@@ -79,8 +79,8 @@ def restored_learner(run_dir: Path):
     from sesac.run_folder import CHECKPOINT_FILE, load_checkpoint, load_train_config
 
     cfg = load_train_config(run_dir)
-    learner = make_learner(cfg.agent, OBS_SHAPE, ACTION_DIM, cfg.seed, update_schedule=cfg.update_schedule,
-                           learning_starts=cfg.learning_starts, mission=cfg.mission)
+    learner = make_learner(cfg.agent, OBS_SHAPE, ACTION_DIM, cfg.seed, update_schedule=cfg.agent.sac.update_schedule,
+                           learning_starts=cfg.agent.sac.learning_starts, mission=cfg.mission)
     arrays, meta = load_checkpoint(run_dir / CHECKPOINT_FILE)
     learner.restore(arrays, meta["learner"])
     return learner
@@ -88,7 +88,7 @@ def restored_learner(run_dir: Path):
 
 def agent_config(algorithm: str, network: dict):
     """The preset ``sac`` or ``ppo`` with ``network``'s overrides."""
-    from sesac.config import preset
+    from sesac.presets import preset
 
     cfg = preset(algorithm)
     return dataclasses.replace(cfg, network=dataclasses.replace(cfg.network, **network))

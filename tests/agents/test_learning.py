@@ -7,7 +7,7 @@ import csv
 import numpy as np
 import pytest
 
-from sesac.config import TrainConfig
+from sesac.train_config import TrainConfig
 from sesac.training import train
 from tests.toy_env import ToyReachEnv
 
@@ -21,8 +21,8 @@ def _last_scores(run_dir, n: int) -> tuple[np.ndarray, np.ndarray]:
 @pytest.mark.slow
 def test_sac_learns_the_toy_task(tmp_path):
     # tau 5e-3 instead of the paper's 1e-4: the paper's targets move too slowly for a 20 s test.
-    cfg = TrainConfig(mission="pam", method="sac", episodes=150, out=tmp_path / "sac", learning_starts=400,
-                      progress=False, trajectory_every=0, tau=5e-3)
+    cfg = TrainConfig.of("pam", "sac", {"agent.sac.learning_starts": 400, "agent.sac.tau": 5e-3}, episodes=150,
+                         out=tmp_path / "sac", progress=False, trajectory_every=0)
     train(cfg, env=ToyReachEnv())
     scores, ok = _last_scores(cfg.out, 30)
     assert ok.mean() >= 0.8 and scores.mean() > 400.0
@@ -30,8 +30,8 @@ def test_sac_learns_the_toy_task(tmp_path):
 
 @pytest.mark.slow
 def test_ppo_learns_the_toy_task(tmp_path):
-    cfg = TrainConfig(mission="pam", method="ppo", episodes=600, out=tmp_path / "ppo", progress=False,
-                      trajectory_every=0, ppo_n_steps=512)
+    cfg = TrainConfig.of("pam", "ppo", {"agent.ppo.n_steps": 512}, episodes=600, out=tmp_path / "ppo", progress=False,
+                         trajectory_every=0)
     train(cfg, env=ToyReachEnv())
     scores, ok = _last_scores(cfg.out, 60)
     assert ok.mean() >= 0.8 and scores.mean() > 400.0

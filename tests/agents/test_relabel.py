@@ -6,7 +6,8 @@ import numpy as np
 import pytest
 
 from sesac.agents.sac import SACLearner
-from sesac.config import TrainConfig, preset
+from sesac.presets import preset
+from sesac.train_config import TrainConfig
 from sesac.envs.criteria import PamCriterion
 from sesac.envs.rewards import pam_relabel
 
@@ -112,10 +113,10 @@ def test_batches_carry_the_rewards_of_the_criterion_in_force():
 
 
 def test_relabel_is_an_option_of_the_sac_family():
-    assert TrainConfig(mission="pam", method="sesac", relabel=True).agent.sac.relabel
-    assert TrainConfig(mission="mtcm", method="sesac", relabel=True).agent.sac.relabel
-    with pytest.raises(ValueError, match="--relabel"):
-        TrainConfig(mission="pam", method="ppo", relabel=True)
+    assert TrainConfig.of("pam", "sesac", {"agent.sac.relabel": True}).agent.sac.relabel
+    assert TrainConfig.of("mtcm", "sesac", {"agent.sac.relabel": True}).agent.sac.relabel
+    with pytest.raises(ValueError, match="--agent.sac.relabel must be used with a SAC-family method"):
+        TrainConfig.of("pam", "ppo", {"agent.sac.relabel": True})
 
 
 def _mtcm_step(d, aa_deg, fails=0.0):

@@ -65,7 +65,7 @@ def test_ppo_stores_normalized_rewards_only_when_asked():
     import dataclasses
 
     from sesac.agents.ppo import PPOLearner
-    from sesac.config import preset
+    from sesac.presets import preset
 
     base = preset("ppo")
     stored = {}

@@ -10,7 +10,7 @@ import pytest
 from sesac.agents.relabel import for_mission
 from sesac.agents.reward_scale import RewardScale
 from sesac.agents.sac import SACLearner, gather_batch
-from sesac.config import preset
+from sesac.presets import preset
 from sesac.envs.criteria import MtcmCriterion, PamCriterion
 from sesac.envs.rewards import mtcm_relabel, pam_relabel
 

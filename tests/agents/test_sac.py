@@ -14,7 +14,8 @@ from sesac.agents.buffers import ReplayBuffer
 from sesac.agents.networks import TemporalEncoder, to_env_action
 from sesac.agents.cool_down import CoolDownAlpha
 from sesac.agents.sac import SACLearner
-from sesac.config import NetworkConfig, SACConfig, preset
+from sesac.config import NetworkConfig, SACConfig
+from sesac.presets import preset
 from sesac.run_folder import load_checkpoint, save_checkpoint
 
 OBS = (15, 18)

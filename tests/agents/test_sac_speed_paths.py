@@ -16,7 +16,8 @@ from jax.flatten_util import ravel_pytree
 
 from sesac.agents import sac
 from sesac.agents.buffers import MixedSampler, ReplayBuffer
-from sesac.config import SACConfig, preset
+from sesac.config import SACConfig
+from sesac.presets import preset
 
 from tests.agents.make_update_reference import reference_inputs
 

@@ -33,10 +33,10 @@ def _make(mission: str, how: str):
         return sesac.envs.make(mission)
     if how == "spelled out":
         return sesac.envs.make(mission, **SPELLED_OUT[mission])
-    from sesac.config import TrainConfig
     from sesac.rollout import make_env
+    from sesac.train_config import TrainConfig
 
-    return make_env(TrainConfig(mission=mission))
+    return make_env(TrainConfig.of(mission, "sesac"))  # a paper method: the paper's environment
 
 
 @pytest.mark.parametrize("how", ["default", "spelled out", "train config"])

@@ -15,9 +15,11 @@ import pytest
 import tyro
 import yaml
 
-from sesac.experiments.grid import CompareArgs, GridError, compare_cli, parse_grid, run_grid
+from sesac.config import AgentConfig, EnvConfig, NetworkConfig, SACConfig
+from sesac.experiments.grid import CompareArgs, GridError, compare_cli, parse_compare, parse_grid, run_grid
 from sesac.experiments.layout import read_grid_file, run_dir
 from sesac.threads import THREAD_ENV
+from sesac.train_config import TrainConfig
 from tests.experiments import exp_fakes
 from tests.experiments.exp_fakes import failing_run, fake_run, forbidden_run, interrupted_run
 
@@ -66,14 +68,26 @@ def test_every_run_of_a_grid_trains_on_its_start_distribution(tmp_path, monkeypa
     import sesac.training
     from sesac.experiments.grid import train_run
 
-    args = tyro.cli(CompareArgs, args=["--methods", "ppo,sesac", "--seeds", "0", "--episodes", "4", "--out",
-                                       str(tmp_path), "--starts", "randomized", "--wind", "light", "--tau", "5e-3"])
+    args = parse_compare(["--methods", "ppo,sesac", "--seeds", "0", "--episodes", "4", "--out", str(tmp_path),
+                          "--env.starts", "randomized", "--env.wind", "light", "--agent.sac.tau", "5e-3"],
+                         "sesac compare", "")
     seen = []
     monkeypatch.setattr(sesac.training, "train", seen.append)
     for spec in parse_grid(args).runs:
         train_run(spec)
-    assert [(c.method, c.starts, c.wind, c.tau) for c in seen] == [
-        ("ppo", "randomized", "light", None), ("sesac", "randomized", "light", 5e-3)]
+    assert [(c.method, c.env.starts, c.env.wind, c.agent.sac.tau) for c in seen] == [
+        ("ppo", "randomized", "light", 1e-4), ("sesac", "randomized", "light", 5e-3)]
+    # Each run is its method's preset and the grid's options, nothing else.
+    assert seen[1] == TrainConfig.of("pam", "sesac", {"env.starts": "randomized", "env.wind": "light",
+                                                      "agent.sac.tau": 5e-3}, episodes=4, seed=0,
+                                     out=seen[1].out, progress=False)
+
+
+def test_the_default_grid_is_the_papers_five_and_ours(tmp_path):
+    grid = parse_grid(_args(tmp_path, methods=CompareArgs().methods))
+    assert grid.methods == ("ppo", "sac", "sac-p", "sac-pc", "sesac", "sesac-tuned")
+    # Legacy names still make (and resume) the runs made with them.
+    assert parse_grid(_args(tmp_path, methods="sesac-plus4,sesac-plus6")).methods == ("sesac-plus4", "sesac-plus6")
 
 
 def test_compare_args_parse_with_tyro(tmp_path):
@@ -344,12 +358,29 @@ def test_tau_reaches_every_sac_run_and_not_ppo(tmp_path, monkeypatch):
 
     seen = {}
     monkeypatch.setattr(sesac.training, "train", lambda cfg: seen.__setitem__(cfg.method, cfg.agent.sac.tau))
-    g = parse_grid(_args(tmp_path, methods="ppo,sac-pc,sesac", seeds="0", tau=5e-3))
+    g = parse_grid(_args(tmp_path, methods="ppo,sac-pc,sesac", seeds="0", agent=AgentConfig(sac=SACConfig(tau=5e-3))))
     for spec in g.runs:
         grid_mod.train_run(spec)
     assert seen == {"ppo": 1e-4, "sac-pc": 5e-3, "sesac": 5e-3}
-    with pytest.raises(GridError, match="--tau"):
-        parse_grid(_args(tmp_path, tau=0.0))
+    with pytest.raises(ValueError, match="--agent.sac.tau"):
+        parse_grid(_args(tmp_path, agent=AgentConfig(sac=SACConfig(tau=0.0))))
+
+
+def test_ppo_options_reach_ppo_only_and_both_are_checked(tmp_path, monkeypatch):
+    import sesac.training
+    from sesac.experiments import grid as grid_mod
+
+    seen = {}
+    monkeypatch.setattr(sesac.training, "train", lambda cfg: seen.__setitem__(cfg.method, cfg))
+    args = parse_compare(["--methods", "ppo,sesac-tuned", "--seeds", "0", "--out", str(tmp_path),
+                          "--agent.ppo.n-steps", "512", "--agent.sac.replay-capacity", "200000"], "sesac compare", "")
+    for spec in parse_grid(args).runs:
+        grid_mod.train_run(spec)
+    assert (seen["ppo"].agent.ppo.n_steps, seen["ppo"].agent.sac.replay_capacity) == (512, 100_000)
+    assert (seen["sesac-tuned"].agent.ppo.n_steps, seen["sesac-tuned"].agent.sac.replay_capacity) == (2048, 200_000)
+    assert seen["sesac-tuned"].agent.sac.tau == 5e-3  # what the grid leaves is the method's
+    with pytest.raises(GridError, match="--agent.network.critic-layer-norm.*SAC-family"):
+        parse_grid(_args(tmp_path, methods="ppo", agent=AgentConfig(network=NetworkConfig(critic_layer_norm=True))))
 
 
 def test_mdp_options_reach_every_run_ppo_included(tmp_path, monkeypatch):
@@ -358,9 +389,9 @@ def test_mdp_options_reach_every_run_ppo_included(tmp_path, monkeypatch):
 
     seen = {}
     monkeypatch.setattr(sesac.training, "train", lambda cfg: seen.__setitem__(cfg.method, cfg))
-    g = parse_grid(_args(tmp_path, mission="mtcm", methods="ppo,sesac", seeds="0", angle_encoding="sincos",
-                         mtcm_aspect_angle="2d", mtcm_success_ends=False, max_time_s=240.0, reward_scale=0.1,
-                         shaping_scale=10.0))
+    env = EnvConfig(angle_encoding="sincos", mtcm_aspect_angle="2d", mtcm_success_ends=False, max_time_s=240.0)
+    g = parse_grid(_args(tmp_path, mission="mtcm", methods="ppo,sesac", seeds="0", env=env,
+                         agent=AgentConfig(reward_scale=0.1, shaping_scale=10.0)))
     for spec in g.runs:
         grid_mod.train_run(spec)
     for method, cfg in seen.items():
@@ -369,7 +400,7 @@ def test_mdp_options_reach_every_run_ppo_included(tmp_path, monkeypatch):
         assert (cfg.agent.reward_scale, cfg.agent.shaping_scale) == (0.1, 10.0), method
     # The defaults pass nothing: a grid without options makes the runs it always made.
     assert parse_grid(_args(tmp_path)).options == ()
-    with pytest.raises(GridError, match="--pam-overshoot"):
-        parse_grid(_args(tmp_path, mission="mtcm", pam_overshoot="passed"))
-    with pytest.raises(GridError, match="--shaping-scale"):
-        parse_grid(_args(tmp_path, shaping_scale=-1.0))
+    with pytest.raises(GridError, match="--env.pam-overshoot"):
+        parse_grid(_args(tmp_path, mission="mtcm", env=EnvConfig(pam_overshoot="passed")))
+    with pytest.raises(ValueError, match="--agent.shaping-scale"):
+        parse_grid(_args(tmp_path, agent=AgentConfig(shaping_scale=-1.0)))

@@ -58,27 +58,29 @@ def test_check_run_identity(tmp_path):
 
 
 def test_a_run_made_with_flags_reads_as_the_preset_made_of_them(tmp_path):
-    from sesac.config import TrainConfig
     from sesac.run_folder import write_config
+    from sesac.train_config import TrainConfig
 
-    def made(name, **settings):
-        cfg = TrainConfig(seed=2, episodes=30, out=tmp_path / name, **settings)
+    def made(name, mission, method, **changes):
+        cfg = TrainConfig.of(mission, method, changes, seed=2, episodes=30, out=tmp_path / name)
         cfg.out.mkdir()
         write_config(cfg.out, cfg)
         return cfg.out
 
     # results/screen-conehold's command: sesac-plus4 and five MTCM settings, which sesac-plus6 is.
-    flags = made("flags", mission="mtcm", method="sesac-plus4", mirror=0.5, q_target_max=12000, mtcm_success_ends=False,
-                 mtcm_cone_reward="every", max_time_s=120)
+    conehold = {"agent.sac.mirror": 0.5, "agent.sac.q_target_max": 12000, "env.mtcm_success_ends": False,
+                "env.mtcm_cone_reward": "every", "env.max_time_s": 120}
+    flags = made("flags", "mtcm", "sesac-plus4", **conehold)
     assert same_as_method(flags, "sesac-plus6") and not same_as_method(flags, "sesac-plus5")
+    assert same_as_method(flags, "sesac-tuned")
     check_run_identity(flags, "mtcm", "sesac-plus6", 2, 30, equivalent=True)
     with pytest.raises(GridError, match="method='sesac-plus4'"):  # sesac compare resumes runs: names must match
         check_run_identity(flags, "mtcm", "sesac-plus6", 2, 30)
     # sesac-plus4 as it is flies MTCM otherwise; on PAM sesac-plus6 is sesac-plus4.
-    plain = made("plain", mission="mtcm", method="sesac-plus4")
+    plain = made("plain", "mtcm", "sesac-plus4")
     with pytest.raises(GridError, match="method='sesac-plus4'"):
         check_run_identity(plain, "mtcm", "sesac-plus6", 2, 30, equivalent=True)
-    assert same_as_method(made("pam", mission="pam", method="sesac-plus4", tau=5e-3), "sesac-plus6")
+    assert same_as_method(made("pam", "pam", "sesac-plus4", **{"agent.sac.tau": 5e-3}), "sesac-plus6")
     # One setting apart is another configuration.
-    assert not same_as_method(made("apart", mission="mtcm", method="sesac-plus4", mirror=0.5, q_target_max=1000,
-                                   mtcm_success_ends=False, mtcm_cone_reward="every", max_time_s=120), "sesac-plus6")
+    assert not same_as_method(made("apart", "mtcm", "sesac-plus4", **{**conehold, "agent.sac.q_target_max": 1000}),
+                              "sesac-plus6")

@@ -31,6 +31,7 @@ METHOD_COLORS = {
     "sac-p": "tab:green",
     "sac-pc": "goldenrod",
     "sesac": "tab:red",
+    "sesac-tuned": "tab:gray",  # sesac-plus6's new name
     "sesac-plus": "tab:brown",
     "sesac-plus2": "black",
     "sesac-plus3": "tab:cyan",

@@ -25,12 +25,12 @@ import traceback
 from collections.abc import Callable, Iterator
 from concurrent.futures import ProcessPoolExecutor, as_completed
 from concurrent.futures.process import BrokenProcessPool
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any, Literal
+from typing import Any
 
 from sesac.checks import check_out_dir
-from sesac.config import METHODS, MISSIONS, PAPER_METHODS, TrainConfig
+from sesac.config import MISSIONS, AgentConfig, EnvConfig
 from sesac.experiments.layout import (
     GridError,
     MissionGrid,
@@ -40,7 +40,10 @@ from sesac.experiments.layout import (
     run_dir,
     write_grid_file,
 )
+from sesac.options import check_old_names, parse_with_tyro
+from sesac.presets import ALL_METHODS, METHODS, get_preset
 from sesac.run_folder import is_finished
+from sesac.train_config import TrainConfig
 from sesac.threads import THREAD_ENV
 
 
@@ -50,8 +53,8 @@ class CompareArgs:
 
     mission: str = "pam"
     """Mission: pam (precision approach, Table 5) or mtcm (moving-target chase, Table 6)."""
-    methods: str = ",".join(PAPER_METHODS)
-    """Comma-separated methods, from: ppo, sac, sac-p, sac-pc, sesac (the paper's, the default), sesac-plus, sesac-plus2, sesac-plus3, sesac-plus4, sesac-plus5 and sesac-plus6."""
+    methods: str = ",".join(METHODS)
+    """Comma-separated methods, from: ppo, sac, sac-p, sac-pc, sesac (the paper's) and sesac-tuned (ours); all six by default."""
     seeds: str = "0,1,2"
     """Comma-separated integer seeds; one run per method and seed."""
     episodes: int = 3000
@@ -62,36 +65,25 @@ class CompareArgs:
     """Runs at once (default: os.cpu_count()); each worker is pinned to one thread."""
     ray_address: str | None = None
     """None: local process pool; "local": start a local Ray; otherwise a Ray address ("auto", "ray://host:10001")."""
-    tau: float | None = None
-    """Override: Polyak factor of every SAC-family run (unset: the paper's 1e-4; PPO has none)."""
-    starts: Literal["nominal", "randomized"] = "nominal"
-    """Where every run's episodes start (see ``sesac train --starts``)."""
-    wind: Literal["none", "light", "moderate"] = "none"
-    """Weather of every run's episodes (see ``sesac train --wind``)."""
-    # The MDP options of every run (see ``sesac train --help``; docs/DESIGN.md, "MDP options").
-    angle_encoding: Literal["raw", "sincos"] = "raw"
-    """The observation's wrapping angles: raw (the paper) or sincos (see ``sesac train --angle-encoding``)."""
-    distance_encoding: Literal["linear", "symlog"] = "linear"
-    """The observation's altitude and distances: linear (the paper) or symlog (see ``sesac train --distance-encoding``)."""
-    pam_overshoot: Literal["aa", "passed"] = "aa"
-    """PAM's failure "AA > 90 deg": aa (ours) or passed (see ``sesac train --pam-overshoot``)."""
-    mtcm_aspect_angle: Literal["3d", "2d"] = "3d"
-    """MTCM's AA: 3d (ours) or 2d (see ``sesac train --mtcm-aspect-angle``)."""
-    mtcm_success_ends: bool = True
-    """MTCM's success ends the episode (ours), or it goes on (see ``sesac train --mtcm-success-ends``)."""
-    mtcm_cone_reward: Literal["every", "streak"] | None = None
-    """MTCM's cone reward: every (the paper's) or streak; None: each method's (see ``sesac train --mtcm-cone-reward``)."""
-    max_time_s: float | None = None
-    """Time limit of an episode [s]; None: the mission's (PAM 120, MTCM 180)."""
-    reward_scale: float | None = None
-    """Override: multiply every reward the learners train on, PPO's too (see ``sesac train --reward-scale``)."""
-    shaping_scale: float | None = None
-    """Override: multiply the shaping rewards the learners train on (see ``sesac train --shaping-scale``)."""
+    env: EnvConfig = field(default_factory=EnvConfig)
+    """The environment of every run, as ``sesac train --env.*`` takes it: an option changed from its
+    default here changes every run's; the others keep each method's."""
+    agent: AgentConfig = field(default_factory=AgentConfig)
+    """The learners, as ``sesac train --agent.*``: an option changed from its default here changes
+    it in every run, ``--agent.sac.*`` in the SAC family's only, ``--agent.ppo.*`` in PPO's only;
+    the others keep each method's."""
 
     def validate(self) -> None:
         """Every check of :func:`parse_grid`, and a writable ``--out``; ``sesac compare`` runs them first."""
         parse_grid(self)
         check_out_dir(self.out)
+
+
+def parse_compare(argv: list[str], prog: str, description: str) -> CompareArgs:
+    """``sesac compare``'s command line: tyro's parse of :class:`CompareArgs`, after the hint for
+    an option of the earlier flat layout (``--tau``: ``--agent.sac.tau``)."""
+    check_old_names(argv)
+    return parse_with_tyro(CompareArgs, argv, prog, description)
 
 
 @dataclass(frozen=True)
@@ -103,11 +95,8 @@ class RunSpec:
     seed: int
     episodes: int
     run_dir: Path
-    tau: float | None = None
-    starts: str = "nominal"
-    wind: str = "none"
-    options: tuple[tuple[str, Any], ...] = ()
-    """Further ``TrainConfig`` settings of the run, as (name, value) pairs (:data:`TRAIN_OPTIONS`)."""
+    changes: tuple[tuple[str, Any], ...] = ()
+    """The grid's options that this run takes, as (dotted path, value) pairs (:func:`changes_for`)."""
 
     @property
     def name(self) -> str:
@@ -138,26 +127,44 @@ class Grid:
     seeds: tuple[int, ...]
     episodes: int
     out: Path
-    tau: float | None = None
-    starts: str = "nominal"
-    wind: str = "none"
     options: tuple[tuple[str, Any], ...] = ()
-    """The :data:`TRAIN_OPTIONS` that differ from their defaults, as (name, value) pairs."""
+    """The ``env`` and ``agent`` options that differ from their defaults, as (dotted path, value)
+    pairs (:func:`grid_options`)."""
 
     @property
     def runs(self) -> tuple[RunSpec, ...]:
         """Every run, seed-major: all methods' first seed come first, so a partial grid is balanced."""
         return tuple(
-            RunSpec(self.mission, m, s, self.episodes, run_dir(self.out, self.mission, m, s), self.tau,
-                    self.starts, self.wind, self.options)
+            RunSpec(self.mission, m, s, self.episodes, run_dir(self.out, self.mission, m, s),
+                    changes_for(m, self.mission, self.options))
             for s in self.seeds
             for m in self.methods
         )
 
 
-TRAIN_OPTIONS = ("angle_encoding", "distance_encoding", "pam_overshoot", "mtcm_aspect_angle", "mtcm_success_ends", "mtcm_cone_reward", "max_time_s",
-                 "reward_scale", "shaping_scale")
-"""The settings of ``sesac compare`` that pass unchanged to every run's ``TrainConfig`` (PPO's too)."""
+def _differences(value: Any, default: Any, prefix: str) -> list[tuple[str, Any]]:
+    """(dotted path, value) of every field of the section ``value`` that differs from ``default``."""
+    out = []
+    for f in dataclasses.fields(value):
+        mine, theirs = getattr(value, f.name), getattr(default, f.name)
+        if dataclasses.is_dataclass(mine):
+            out += _differences(mine, theirs, f"{prefix}{f.name}.")
+        elif mine != theirs:
+            out.append((f"{prefix}{f.name}", mine))
+    return out
+
+
+def grid_options(args: CompareArgs) -> tuple[tuple[str, Any], ...]:
+    """The ``env`` and ``agent`` options of ``args`` that differ from their defaults."""
+    return tuple(_differences(args.env, EnvConfig(), "env.") + _differences(args.agent, AgentConfig(), "agent."))
+
+
+def changes_for(method: str, mission: str, options: tuple[tuple[str, Any], ...]) -> tuple[tuple[str, Any], ...]:
+    """The grid's ``options`` that a run of ``method`` takes: ``agent.sac.*`` only in the SAC
+    family's runs, ``agent.ppo.*`` only in PPO's (each keeps its preset's value of the other's)."""
+    algorithm = get_preset(method).setup(mission).agent.algorithm
+    other = "agent.ppo." if algorithm == "sac" else "agent.sac."
+    return tuple((path, value) for path, value in options if not path.startswith(other))
 
 
 def _split_list(text: str, what: str) -> list[str]:
@@ -176,11 +183,11 @@ def parse_grid(args: CompareArgs) -> Grid:
     mission = args.mission.strip().lower()
     if mission not in MISSIONS:
         raise GridError(f"--mission: unknown mission {args.mission!r}; expected one of {', '.join(MISSIONS)}")
-    valid = METHODS
+    valid = ALL_METHODS
     methods = [m.lower() for m in _split_list(args.methods, "methods")]
     unknown = [m for m in methods if m not in valid]
     if unknown:
-        raise GridError(f"--methods: unknown method(s) {', '.join(unknown)}; expected some of {', '.join(valid)}")
+        raise GridError(f"--methods: unknown method(s) {', '.join(unknown)}; expected some of {', '.join(METHODS)}")
     seeds = []
     for s in _split_list(args.seeds, "seeds"):
         try:
@@ -193,18 +200,14 @@ def parse_grid(args: CompareArgs) -> Grid:
         raise GridError(f"--episodes must be at least 1, got {args.episodes}")
     if args.workers is not None and args.workers < 1:
         raise GridError(f"--workers must be at least 1, got {args.workers}")
-    if args.tau is not None and not 0.0 < args.tau <= 1.0:
-        raise GridError(f"--tau must be in (0, 1], got {args.tau}")
-    defaults = {f.name: f.default for f in dataclasses.fields(TrainConfig)}  # None: each method's own
-    options = tuple((k, getattr(args, k)) for k in TRAIN_OPTIONS if getattr(args, k) != defaults[k])
-    for method in methods:  # TrainConfig's own checks, with its one-line messages
+    options = grid_options(args)
+    for method in methods:  # each run's own checks, with their one-line messages
         try:
-            TrainConfig(mission=mission, method=method, episodes=args.episodes, **dict(options))
+            TrainConfig.of(mission, method, dict(changes_for(method, mission, options)), episodes=args.episodes)
         except ValueError as err:
             raise GridError(str(err)) from None
     # Absolute, so that a Ray worker (whose working directory is not ours) writes the same folder.
-    return Grid(mission, tuple(methods), tuple(seeds), args.episodes, Path(args.out).absolute(), args.tau,
-                args.starts, args.wind, options)
+    return Grid(mission, tuple(methods), tuple(seeds), args.episodes, Path(args.out).absolute(), options)
 
 
 def prepare_grid(grid: Grid) -> None:
@@ -232,21 +235,10 @@ def prepare_grid(grid: Grid) -> None:
 
 def train_run(spec: RunSpec) -> None:
     """Train one run with the training library (imported here, after the worker set its threads)."""
-    from sesac.training import TrainConfig, train
+    from sesac.training import train
 
-    cfg = TrainConfig(
-        mission=spec.mission,
-        method=spec.method,
-        episodes=spec.episodes,
-        seed=spec.seed,
-        out=spec.run_dir,
-        progress=False,
-        # PPO has no Polyak factor: its runs keep the preset's configuration.
-        tau=spec.tau if spec.method != "ppo" else None,
-        starts=spec.starts,
-        wind=spec.wind,
-        **dict(spec.options),
-    )
+    cfg = TrainConfig.of(spec.mission, spec.method, dict(spec.changes), episodes=spec.episodes, seed=spec.seed,
+                         out=spec.run_dir, progress=False)
     train(cfg)
 
 

@@ -17,6 +17,7 @@ Nothing read from these files is evaluated: JSON and ``yaml.safe_load`` only.
 
 from __future__ import annotations
 
+import dataclasses
 import json
 import os
 import re
@@ -133,19 +134,22 @@ def discover_runs(out: Path) -> dict[str, dict[str, tuple[int, ...]]]:
 
 def same_as_method(path: Path, method: str) -> bool:
     """Whether the run in ``path`` learned and flew exactly what ``method`` would have: a run
-    made with another preset and flags (``sesac-plus4 --mirror 0.5 ...``) that the preset
-    ``method`` was later made of. Its agent configuration and environment settings are compared
-    with those of ``method`` under the run's own mission, seed, starts, wind and τ."""
-    from sesac.config import TrainConfig
+    made with another preset and options (``sesac-plus4 --mirror 0.5 ...``) that the preset
+    ``method`` was later made of. Its learner and environment are compared with those of
+    ``method`` under the run's own mission, starts, wind and (SAC family) τ."""
+    from sesac.presets import get_preset
     from sesac.run_folder import load_train_config
 
     try:
         run = load_train_config(path)
-        ref = TrainConfig(mission=run.mission, method=method, seed=run.seed, episodes=run.episodes,
-                          starts=run.starts, wind=run.wind, tau=run.tau, out=run.out)
+        ref = get_preset(method).setup(run.mission)
     except (ConfigMismatchError, TypeError, ValueError):
         return False
-    return run.agent == ref.agent and run.env_settings == ref.env_settings
+    env = dataclasses.replace(ref.env, starts=run.env.starts, wind=run.env.wind)
+    agent = ref.agent
+    if agent.algorithm == "sac":
+        agent = dataclasses.replace(agent, sac=dataclasses.replace(agent.sac, tau=run.agent.sac.tau))
+    return run.agent == agent and run.env.settings(run.mission) == env.settings(run.mission)
 
 
 def check_run_identity(path: Path, mission: str, method: str, seed: int, episodes: int | None,

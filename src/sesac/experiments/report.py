@@ -30,7 +30,8 @@ import pandas as pd
 import tyro
 
 from sesac.checks import check_out_dir, require
-from sesac.config import CURRICULUM_METHODS, METHODS, MISSIONS, SUCCESS_SCORE
+from sesac.config import MISSIONS, SUCCESS_SCORE
+from sesac.presets import ALL_METHODS, CURRICULUM_METHODS
 from sesac.experiments import figures
 from sesac.experiments.layout import SCRIPTED_DIR, GridError, check_run_identity, discover_runs, read_grid_file, run_dir
 from sesac.experiments.paper import PAPER_EPISODES, TABLE_NUMBER, paper_row
@@ -38,7 +39,7 @@ from sesac.metrics import DEFAULT_RESAMPLES, SPLIT_ENTIRE, SPLIT_FINAL, Interval
 from sesac.run_folder import CONFIG_FILE, EPISODES_FILE, SUMMARY_FILE, config_value, is_finished, read_config, read_episodes
 
 MISSION_TITLES = {"pam": "PAM (precision approach)", "mtcm": "MTCM (moving-target chase)"}
-METHOD_LABELS = {"ppo": "PPO", "sac": "SAC", "sac-p": "SAC-P", "sac-pc": "SAC-PC", "sesac": "SeSAC", "sesac-plus": "SeSAC+", "sesac-plus2": "SeSAC+2",
+METHOD_LABELS = {"ppo": "PPO", "sac": "SAC", "sac-p": "SAC-P", "sac-pc": "SAC-PC", "sesac": "SeSAC", "sesac-tuned": "SeSAC-tuned", "sesac-plus": "SeSAC+", "sesac-plus2": "SeSAC+2",
                  "sesac-plus3": "SeSAC+3", "sesac-plus4": "SeSAC+4", "sesac-plus5": "SeSAC+5",
                  "sesac-plus6": "SeSAC+6"}
 
@@ -113,7 +114,7 @@ class MissionRuns:
     def methods(self) -> list[str]:
         """Methods in the paper's order, unknown names after them."""
         names = {r.method for r in self.runs}
-        return [m for m in METHODS if m in names] + sorted(names - set(METHODS))
+        return [m for m in ALL_METHODS if m in names] + sorted(names - set(ALL_METHODS))
 
 
 # --- reading the grid ---------------------------------------------------------------------------

@@ -1,0 +1,244 @@
+"""The command line of ``sesac train`` and ``sesac compare``: parsing, the help page, old names.
+
+``sesac train`` reads ``--mission`` and ``--method`` first, then lets tyro parse the run's
+options with that method's values as defaults, so that ``--help-all`` shows what the run would
+use. The sections ``--env.*`` and ``--agent.*`` are nested dataclasses (tyro's dotted names); a
+command line without any of them is parsed without building their parser, which keeps the
+start-up of ``sesac train`` as it was. ``--help`` is a short page written here.
+
+The options of earlier versions were flat (``--tau``); :data:`FLAT_NAMES` maps each to its
+section's field, for the one-line hint of :func:`check_old_names` and for reading the flat
+``config.yaml`` of earlier runs (:mod:`sesac.run_folder`).
+"""
+
+from __future__ import annotations
+
+import contextlib
+import dataclasses
+from typing import Any
+
+from sesac.config import MISSIONS
+
+FLAT_NAMES: dict[str, tuple[str, ...]] = {
+    **{k: (f"env.{k}",) for k in (
+        "agent_hz", "sim_hz", "aircraft", "starts", "wind", "angle_encoding", "distance_encoding", "max_time_s",
+        "pam_overshoot", "mtcm_aspect_angle", "mtcm_success_ends", "mtcm_cone_reward")},
+    **{k: (f"agent.{k}",) for k in ("gamma", "success_score", "reward_scale", "shaping_scale")},
+    **{k: (f"agent.sac.{k}",) for k in (
+        "update_schedule", "learning_starts", "positive_ratio", "actor_lr", "critic_lr", "replay_capacity",
+        "batch_size", "updates_per_step", "tau", "actor_average", "positive_min_size", "alpha_max", "q_target_max",
+        "mirror", "cool_down_threshold", "critic_lr_final", "alpha_cool", "cool_down_mode", "cool_down_counts",
+        "positive_reset_on_level_up", "relabel")},
+    **{k: (f"agent.network.{k}",) for k in ("encoder_channels", "encoder_init", "critic_layer_norm")},
+    "ppo_n_steps": ("agent.ppo.n_steps",),
+    "ppo_normalize_reward": ("agent.ppo.normalize_reward",),
+    "curriculum_window": ("agent.curriculum.pam.window", "agent.curriculum.mtcm.window"),
+}
+"""Every flat setting of the earlier ``sesac train`` and ``config.yaml``, and the field(s) it is now."""
+
+
+class UsageError(Exception):
+    """Bad command-line input, already worded as one line for the user."""
+
+
+def flag(path: str) -> str:
+    """A dotted field path as the command line spells it: ``agent.sac.q_target_max`` ->
+    ``--agent.sac.q-target-max``."""
+    return "--" + path.replace("_", "-")
+
+
+def check_old_names(argv: list[str]) -> None:
+    """:class:`UsageError` for an option of the flat layout, with the name it has now."""
+    for token in argv:
+        if token == "--":
+            return
+        if not token.startswith("--") or "." in token.partition("=")[0]:
+            continue
+        name = token[2:].partition("=")[0].replace("-", "_")
+        negated = name.startswith("no_") and name[3:] in FLAT_NAMES
+        paths = FLAT_NAMES.get(name[3:] if negated else name)
+        if paths:
+            spelled = [p.rpartition(".") for p in paths]
+            new = " or ".join(f"--{head}.{'no-' * negated}{last.replace('_', '-')}" for head, _, last in spelled)
+            raise UsageError(f"{token.partition('=')[0]} is an option of the earlier flat layout; did you mean {new}?")
+
+
+# ---- tyro, with one-line errors ------------------------------------------------------------------
+def _name(arg) -> str:
+    """How the user spells an argument: ``--seed``, or the metavar of a positional one."""
+    lowered = arg.lowered
+    return str(lowered.metavar) if arg.is_positional() else "/".join(lowered.name_or_flags)
+
+
+def _one_line(event) -> str | None:
+    """One line for a tyro parse failure, or None to leave it to tyro's own (boxed) message."""
+    from tyro import _errors as te
+
+    if isinstance(event, te.InstantiationFailure):
+        # A ValueError of a dataclass's __post_init__ (argument None: our message names the
+        # option) or a value tyro could not convert (then the first line of its reason).
+        message = event.message.strip().splitlines()[0] if event.message.strip() else "invalid value"
+        if event.argument is None:
+            return message
+        return f"{_name(event.argument)} expects {event.argument.lowered.metavar}: {message}"
+    if isinstance(event, te.InvalidChoice):
+        return f"{_name(event.argument)} must be one of {', '.join(event.choices)}, got {event.value!r}"
+    if isinstance(event, te.BadValue):
+        if event.offending_value is None:
+            return f"{_name(event.argument)} expects a value ({event.argument.lowered.metavar})"
+        return f"{_name(event.argument)} takes no value, got {event.offending_value!r}"
+    if isinstance(event, te.UnrecognizedArgs):
+        return f"unrecognized arguments: {' '.join(event.tokens)}"
+    if isinstance(event, te.MissingArgs):
+        return f"missing argument(s): {', '.join(_name(a.arg) for a in event.missing_arguments)}"
+    return None
+
+
+def _raise_usage_error(event) -> None:
+    try:
+        message = _one_line(event)
+    except Exception:  # noqa: BLE001  (tyro's private event types changed: keep its own message)
+        return
+    if message is not None:
+        raise UsageError(message)
+
+
+def parse_with_tyro(args_cls, argv: list[str], prog: str, description: str, default: Any = None):
+    """tyro's parse of ``argv`` into ``args_cls``, its failures raised as :class:`UsageError`.
+
+    tyro prints a multi-line box for a bad value, including for a ValueError raised in
+    ``__post_init__``; its parse-error hook (``tyro._errors.on_parse_error``, private, so used
+    only where present) lets us turn each into one line instead.
+    """
+    import tyro
+
+    try:
+        from tyro._errors import on_parse_error
+        hook = on_parse_error(_raise_usage_error)
+    except ImportError:  # an older tyro: its own message, still exit code 2 and no traceback
+        hook = contextlib.nullcontext()
+    with hook:
+        return tyro.cli(args_cls, args=argv, prog=prog, description=description, default=default)
+
+
+# ---- sesac train ---------------------------------------------------------------------------------
+def _peek(argv: list[str], option: str, default: str) -> str:
+    """The value of ``option`` in ``argv`` (the last one given), without parsing the rest."""
+    value = default
+    for i, token in enumerate(argv):
+        if token == "--":
+            break
+        if token == option and i + 1 < len(argv):
+            value = argv[i + 1]
+        elif token.startswith(option + "="):
+            value = token.partition("=")[2]
+    return value
+
+
+def _preset_run(argv: list[str]):
+    """The run of the ``--mission`` and ``--method`` in ``argv``, with nothing else changed."""
+    from sesac.presets import DEFAULT_METHOD, METHODS, PRESETS
+    from sesac.train_config import TrainConfig
+
+    mission = _peek(argv, "--mission", "pam")
+    if mission not in MISSIONS:
+        raise UsageError(f"--mission must be one of {', '.join(MISSIONS)}, got {mission!r}")
+    method = _peek(argv, "--method", DEFAULT_METHOD)
+    if method not in PRESETS:
+        raise UsageError(f"--method must be one of {', '.join(METHODS)}, got {method!r}")
+    return TrainConfig.of(mission, method)
+
+
+def parse_train(argv: list[str], prog: str, description: str):
+    """``sesac train``'s command line as a checked :class:`~sesac.train_config.TrainConfig`.
+
+    ``--help`` prints :func:`train_help` and ``--help-all`` tyro's page of every option; both
+    exit with 0 (SystemExit), as tyro's help does.
+    """
+    from sesac.train_config import TrainConfig
+
+    options = argv[: argv.index("--")] if "--" in argv else argv
+    if "-h" in options or "--help" in options:
+        print(train_help(_peek(argv, "--mission", "pam"), _peek(argv, "--method", "")))
+        raise SystemExit(0)
+    check_old_names(argv)
+    default = _preset_run(argv)
+    if "--help-all" in options:
+        parse_with_tyro(TrainConfig, ["--help"], prog, description, default=default)
+    if any(t.startswith(("--env.", "--agent.")) for t in options):
+        return parse_with_tyro(TrainConfig, argv, prog, description, default=default)
+    # Only the run's own options: a parser of those fields alone, the sections the method's.
+    own = [f for f in dataclasses.fields(TrainConfig) if f.name not in ("env", "agent")]
+    run_cls = dataclasses.make_dataclass(
+        "TrainConfig", [(f.name, f.type, dataclasses.field(default=getattr(default, f.name))) for f in own],
+        frozen=True, namespace={"__doc__": TrainConfig.__doc__, "__module__": TrainConfig.__module__})
+    run = parse_with_tyro(run_cls, argv, prog, description)
+    try:
+        return TrainConfig.of(**{f.name: getattr(run, f.name) for f in own})
+    except ValueError as err:
+        raise UsageError(str(err)) from None
+
+
+_COMMON = (
+    ("--env.starts", "env.starts", "the paper's start, or randomized"),
+    ("--env.wind", "env.wind", "none, light or moderate"),
+    ("--env.max-time-s", "env.max_time_s", "episode limit [s]; None: mission's"),
+    ("--env.[no-]mtcm-success-ends", "env.mtcm_success_ends", "MTCM's success ends the episode"),
+    ("--agent.gamma", "agent.gamma", "discount"),
+    ("--agent.sac.tau", "agent.sac.tau", "Polyak factor of the critics"),
+    ("--agent.sac.critic-lr", "agent.sac.critic_lr", "critics' learning rate"),
+    ("--agent.sac.replay-capacity", "agent.sac.replay_capacity", "replay buffer slots"),
+    ("--agent.sac.learning-starts", "agent.sac.learning_starts", "steps before learning"),
+    ("--agent.ppo.n-steps", "agent.ppo.n_steps", "PPO's rollout length"),
+    ("--agent.curriculum.pam.window", "agent.curriculum.pam.window", "PAM level-up window"),
+)
+"""The section options on the short help page, with a one-line note each."""
+
+
+def train_help(mission: str = "pam", method: str = "") -> str:
+    """The short ``sesac train --help``: what a user needs first, in sections, with the values of
+    the chosen method (the default's, if none or an unknown one is given). At most 80 lines of at
+    most 80 columns."""
+    from sesac.presets import DEFAULT_METHOD, METHODS, PRESETS
+    from sesac.train_config import TrainConfig
+
+    method = method if method in PRESETS else DEFAULT_METHOD
+    mission = mission if mission in MISSIONS else "pam"
+    cfg = TrainConfig.of(mission, method)
+    lines = [
+        "usage: sesac train [--mission M] [--method X] [--episodes N] [--seed N]",
+        "                   [--out DIR] [--env.OPTION V ...] [--agent.OPTION V ...]",
+        "",
+        "Train an agent on a mission. The same command on a run folder with a",
+        "checkpoint resumes it; a larger --episodes extends a finished run.",
+        "",
+        "run:",
+        f"  --mission {{{','.join(MISSIONS)}}}  pam: precision approach, mtcm: chase ({cfg.mission})",
+        f"  --method X            the method, one complete preset ({cfg.method}):",
+    ]
+    lines += [f"      {m:<12}  {PRESETS[m].summary}" for m in METHODS]
+    lines += [
+        f"  --episodes N          episodes to run ({cfg.episodes}, the paper's)",
+        f"  --seed N              seed of networks, sampling and resets ({cfg.seed})",
+        f"  --out DIR             run folder, resumed if it has a checkpoint ({cfg.out})",
+        f"  --checkpoint-every N  episodes between checkpoints ({cfg.checkpoint_every})",
+        f"  --trajectory-every N  episodes between saved trajectories ({cfg.trajectory_every})",
+        "  --fork-from DIR       start from that run's latest checkpoint",
+        "  --no-progress         no progress bar",
+        "",
+        f"common options of the sections (values: {cfg.method} on {cfg.mission}):",
+    ]
+    for shown, path, note in _COMMON:
+        head, _, rest = path.partition(".")
+        value: Any = getattr(cfg, head)
+        for name in rest.split("."):
+            value = getattr(value, name)
+        line = f"  {shown:<31} {note} ({value})"
+        lines += [line] if len(line) <= 80 else [f"  {shown} ({value})", f"      {note}"]
+    lines += [
+        "",
+        "sesac train --help-all lists every option (--env.*, --agent.sac.*,",
+        "--agent.ppo.*, --agent.network.*, --agent.curriculum.*) with the values of",
+        "the --mission and --method given before it.",
+    ]
+    return "\n".join(lines)
