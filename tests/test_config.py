@@ -305,3 +305,20 @@ def test_a_long_time_limit_must_fit_the_buffers():
     assert TrainConfig.of("pam", "ppo", {"env.max_time_s": 20_000.0}).env.max_time_s == 20_000.0  # PPO keeps no buffer
     # sesac-tuned keeps the whole run (6e5 slots): two hours fit.
     assert TrainConfig.of("pam", "sesac-tuned", {"env.max_time_s": 7200.0}).env.max_time_s == 7200.0
+
+
+def test_the_spellings_the_readme_uses_parse():
+    cfg = parse("--mission", "mtcm", "--method", "sesac", "--env.starts", "randomized", "--env.wind", "light",
+                "--env.max-time-s", "150", "--env.no-mtcm-success-ends", "--agent.gamma", "0.98",
+                "--agent.sac.tau", "5e-3", "--agent.sac.critic-lr", "3e-4", "--agent.sac.replay-capacity", "600000",
+                "--agent.sac.updates-per-step", "2", "--agent.sac.actor-average", "0.1", "--agent.sac.mirror", "0.5",
+                "--agent.sac.relabel", "--agent.sac.q-target-max", "12000", "--agent.sac.learning-starts", "500",
+                "--agent.network.encoder-channels", "2", "--agent.curriculum.pam.window", "10",
+                "--agent.curriculum.mtcm.window", "20")
+    sac = cfg.agent.sac
+    assert (cfg.env.starts, cfg.env.wind, cfg.env.max_time_s, cfg.env.mtcm_success_ends) == ("randomized", "light", 150.0, False)
+    assert (cfg.agent.gamma, sac.tau, sac.critic_lr, sac.replay_capacity, sac.updates_per_step) == (0.98, 5e-3, 3e-4, 600_000, 2)
+    assert (sac.actor_average, sac.mirror, sac.relabel, sac.q_target_max, sac.learning_starts) == (0.1, 0.5, True, 12000.0, 500)
+    assert cfg.agent.network.encoder_channels == 2
+    assert (cfg.agent.curriculum.pam.window, cfg.agent.curriculum.mtcm.window) == (10, 20)
+    assert parse("--method", "ppo", "--agent.ppo.n-steps", "256").agent.ppo.n_steps == 256

@@ -180,6 +180,9 @@ def test_sesac_tuned_round_trips_through_config_yaml_with_its_mtcm_settings(tmp_
     assert loaded == cfg and check_config(cfg.out, cfg) == saved
     config = make_env(loaded).unwrapped.config  # what `sesac evaluate` flies its policy in
     assert (config.success_ends, config.cone_reward, config.max_time_s) == (False, "every", 120.0)
+    # The other name of the preset resumes it (config.yaml keeps the name it was made with).
+    other = "sesac-plus6" if method == "sesac-tuned" else "sesac-tuned"
+    assert check_config(cfg.out, TrainConfig.of("mtcm", other, episodes=3, out=cfg.out)) == saved
     # sesac-plus4 with the same settings by option learns the same, but is another command.
     same = {"agent.sac.mirror": 0.5, "agent.sac.q_target_max": 12000, "env.mtcm_success_ends": False,
             "env.mtcm_cone_reward": "every", "env.max_time_s": 120}

@@ -18,6 +18,7 @@ import sesac.training as training
 from sesac.evaluation import evaluate
 from sesac.metrics import first_convergent_episode, summarize
 from sesac.options import FLAT_NAMES
+from sesac.presets import get_preset
 from sesac.run_folder import CSV_COLUMNS, CheckpointError, ConfigMismatchError, read_episodes
 from sesac.train_config import TrainConfig
 from sesac.training import train
@@ -36,7 +37,10 @@ def cfg_for(tmp_path, name="run", **kw) -> TrainConfig:
     """A short run of the toy task; a setting of a section is named by its field
     (``tau=...``: ``agent.sac.tau``, as :data:`sesac.options.FLAT_NAMES` places it)."""
     base = dict(mission="pam", method="sesac", episodes=10, seed=0, out=tmp_path / name, checkpoint_every=4,
-                trajectory_every=5, progress=False, learning_starts=30, batch_size=16, ppo_n_steps=40)
+                trajectory_every=5, progress=False)
+    # Each learner's own short settings (the other learner's section is not given: it would do nothing).
+    ppo = get_preset(kw.get("method", "sesac")).pam.agent.algorithm == "ppo"
+    base.update(dict(ppo_n_steps=40) if ppo else dict(learning_starts=30, batch_size=16))
     base.update(kw)
     run = {k: base.pop(k) for k in list(base) if k in RUN_FIELDS}
     changes = {path: v for k, v in base.items() for path in FLAT_NAMES[k]}
@@ -77,7 +81,7 @@ class _CrashAt(ToyReachEnv):
      ("sesac-plus2", "episode", {}), ("sesac-plus3", "episode", {}), ("sesac-plus4", "episode", {}), ("sesac-plus", "step", {"mirror": 0.5}),
      ("sesac-plus4", "episode", {"positive_min_size": 20, "alpha_max": 0.5}),
      ("sesac-plus4", "episode", {"q_target_max": 1.0}),
-     ("sesac-plus4", "episode", {"encoder_init": "newest"}), ("sesac-plus5", "episode", {}),
+     ("sesac-plus4", "episode", {"encoder_init": "newest"}), ("sesac-plus5", "episode", {}), ("sesac-tuned", "episode", {}),
      ("ppo", "episode", {"ppo_normalize_reward": True})],
 )
 def test_resume_equals_uninterrupted(tmp_path, method, update_schedule, extra):
@@ -505,7 +509,7 @@ def test_the_criterion_in_force_reaches_the_env_through_its_reset_options(tmp_pa
 def test_the_learner_trains_on_scaled_rewards_and_the_log_keeps_the_envs(tmp_path, method):
     # No gradient step (learning_starts beyond the run), so both runs act alike and differ only in
     # what the learner stores.
-    kw = dict(method=method, episodes=4, learning_starts=10_000, ppo_n_steps=10_000)
+    kw = dict(method=method, episodes=4, **({"ppo_n_steps": 10_000} if method == "ppo" else {"learning_starts": 10_000}))
     train(cfg_for(tmp_path, "paper", **kw), env=toy())
     train(cfg_for(tmp_path, "scaled", reward_scale=0.5, shaping_scale=4.0, **kw), env=toy())
     assert rows(tmp_path / "paper") == rows(tmp_path / "scaled")  # scores, successes, curriculum
@@ -581,15 +585,15 @@ def test_actor_checkpoint_flies_the_policy_a_run_would_keep_at_its_latest_checkp
 
 def test_actor_average_is_checked_and_sac_only(tmp_path):
     for bad in (0.0, 1.5):
-        with pytest.raises(ValueError, match="--actor-average"):
+        with pytest.raises(ValueError, match="--agent.sac.actor-average"):
             cfg_for(tmp_path, actor_average=bad)
-    with pytest.raises(ValueError, match="--actor-average"):
+    with pytest.raises(ValueError, match="--agent.sac.actor-average.*SAC-family"):
         cfg_for(tmp_path, method="ppo", actor_average=0.1)
 
 
 def test_cool_down_counts_is_sac_only(tmp_path):
     assert cfg_for(tmp_path, cool_down_counts="final-goal").agent.sac.cool_down_counts == "final-goal"
-    with pytest.raises(ValueError, match="--cool-down-counts"):
+    with pytest.raises(ValueError, match="--agent.sac.cool-down-counts.*SAC-family"):
         cfg_for(tmp_path, method="ppo", cool_down_counts="final-goal")
 
 
@@ -619,7 +623,7 @@ def test_a_fork_trains_under_its_own_settings_from_the_checkpoint_on(tmp_path):
     assert len(got) == 14 and got[:10] == source
     record = json.loads((tmp_path / "fork" / "fork.json").read_text())
     assert record["episode"] == 10
-    assert record["changed"] == {"critic_lr": [None, 1e-2], "agent.sac.critic_lr": [1e-3, 1e-2]}
+    assert record["changed"] == {"agent.sac.critic_lr": [1e-3, 1e-2]}  # each setting once
     with pytest.raises(ConfigMismatchError, match="fork_from"):
         train(cfg_for(tmp_path, "fork", episodes=14, critic_lr=1e-2), env=toy())
 

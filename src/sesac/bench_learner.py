@@ -202,7 +202,8 @@ def bench_training_run(mission: str = "pam", episodes: int = 3, method: str = "s
     from sesac.training import train
 
     with tempfile.TemporaryDirectory() as tmp:
-        cfg = TrainConfig.of(mission, method, {"agent.sac.learning_starts": 1}, episodes=episodes,
+        sac = method != "ppo"  # PPO has no learning start
+        cfg = TrainConfig.of(mission, method, {"agent.sac.learning_starts": 1} if sac else {}, episodes=episodes,
                              out=Path(tmp) / "run", progress=False, trajectory_every=0)
         s = train(cfg)
     return {

@@ -9,8 +9,6 @@ import importlib
 import os
 import sys
 
-from sesac.options import UsageError, parse_with_tyro
-
 # name -> (module, dataclass of arguments, function taking that dataclass, one-line help)
 COMMANDS: dict[str, tuple[str, str, str, str]] = {
     "fly": ("sesac.fly", "FlyArgs", "fly", "fly one episode with a random or scripted pilot"),
@@ -52,6 +50,8 @@ def main(argv: list[str] | None = None) -> int:
         print(f"sesac: unknown command {name!r}\n\n{_usage()}", file=sys.stderr)
         return 2
     module_name, args_name, func_name, help_ = COMMANDS[name]
+    from sesac.options import UsageError, parse_with_tyro
+
     module = importlib.import_module(module_name)
     args_cls = getattr(module, args_name)
     try:

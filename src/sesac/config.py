@@ -97,7 +97,7 @@ class SACConfig:
     before the cool-down fixes alpha (docs/DESIGN.md, "The runaway after the first success")."""
     q_target_max: float | None = None
     """Ceiling of the critics' soft Bellman target, r + gamma (1 - d)(min Q' - alpha log pi'),
-    in the learner's reward units (after --reward-scale). None: no ceiling (the paper, SB3); a
+    in the learner's reward units (after --agent.reward-scale). None: no ceiling (the paper, SB3); a
     variant against Q running away past any return the mission can pay (docs/DESIGN.md, "The
     runaway after the first success")."""
     target_entropy: float | None = None

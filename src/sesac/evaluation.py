@@ -51,7 +51,7 @@ class EvaluateArgs:
     (files in RUN/eval/suite-<name>-flyon<S>s unless --out). A dive through the cone into the
     ground is a success of the mission; this tells it from a chase."""
     actor: Literal["final", "last", "checkpoint"] = "final"
-    """Which actor flies: the final policy (policy.msgpack: with --actor-average the averaged
+    """Which actor flies: the final policy (policy.msgpack: with --agent.sac.actor-average the averaged
     actor), the last actor (policy_last.msgpack of an averaging run, else the same
     policy.msgpack; its files go to RUN/eval/last unless --out), or the policy at the run's
     latest checkpoint, the one it would keep if it ended there (an unfinished or stopped run

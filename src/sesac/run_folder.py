@@ -8,8 +8,8 @@ RUN/
   checkpoints/latest.npz   the latest checkpoint, written atomically
   trajectories/epNNNNN.npz the trajectories of some episodes
   policy.msgpack       the final policy's actor parameters (flax's msgpack format): the last
-                       actor, or with --actor-average the exponential average of the actor
-  policy_last.msgpack  with --actor-average: the last actor
+                       actor, or with --agent.sac.actor-average the exponential average of the actor
+  policy_last.msgpack  with --agent.sac.actor-average: the last actor
   summary.json         written last, only when every episode has run: marks the run finished
   fork.json            with --fork-from: the run and checkpoint episode it started from, and the
                        settings it changed
@@ -44,6 +44,7 @@ import yaml
 
 from sesac.config import AgentConfig, EnvConfig, plain, to_dict
 from sesac.metrics import check_episodes
+from sesac.presets import PRESETS
 from sesac.train_config import TrainConfig
 
 CONFIG_FILE = "config.yaml"
@@ -51,7 +52,7 @@ EPISODES_FILE = "episodes.csv"
 SUMMARY_FILE = "summary.json"
 POLICY_FILE = "policy.msgpack"
 LAST_POLICY_FILE = "policy_last.msgpack"
-"""The last actor of a run whose final policy is an average (``--actor-average``)."""
+"""The last actor of a run whose final policy is an average (``--agent.sac.actor-average``)."""
 CHECKPOINT_FILE = Path("checkpoints") / "latest.npz"
 TRAJECTORIES_DIR = "trajectories"
 TB_DIR = "tb"
@@ -295,16 +296,23 @@ def config_changes(saved: dict[str, Any], cfg: TrainConfig, ignored: set[str], m
             if k not in ignored and old.get(k) != new.get(k)}
 
 
+def same_preset(a: object, b: str) -> bool:
+    """Whether method names ``a`` and ``b`` are one preset under two names (an alias)."""
+    return a in PRESETS and b in PRESETS and (PRESETS[a].pam, PRESETS[a].mtcm) == (PRESETS[b].pam, PRESETS[b].mtcm)
+
+
 def check_config(run_dir: Path, cfg: TrainConfig) -> dict[str, Any]:
     """Raise :class:`ConfigMismatchError` naming every field where ``config.yaml`` differs.
 
-    ``episodes`` may grow (a larger value extends the run), not shrink. Returns the saved
-    configuration.
+    ``episodes`` may grow (a larger value extends the run), not shrink; ``method`` may be another
+    name of the same preset. Returns the saved configuration.
     """
     saved = read_config(run_dir)
     ignored = set(IGNORED_CONFIG_KEYS)
     if isinstance(saved.get("episodes"), int) and cfg.episodes > saved["episodes"]:
         ignored.add("episodes")
+    if same_preset(saved.get("method"), cfg.method):  # sesac-tuned resumes a run made as sesac-plus6
+        ignored.add("method")
     diffs = [
         f"{k}: {a!r} in config.yaml, {b!r} now"
         for k, (a, b) in config_changes(saved, cfg, ignored, missing="<missing>").items()
@@ -561,7 +569,7 @@ def checkpoint_episode(run_dir: str | Path) -> int:
 def read_checkpoint_policy(run_dir: str | Path, template) -> tuple[Any, int]:
     """``(parameters, episodes)``: the policy the run would keep if it ended at its latest
     checkpoint, in the structure of ``template`` (the averaged actor of an averaging run,
-    ``--actor-average``, else the actor), and the episodes that checkpoint holds, both from one
+    ``--agent.sac.actor-average``, else the actor), and the episodes that checkpoint holds, both from one
     read of the file, so a run still writing checkpoints cannot make them disagree. A SAC-family
     run's only (PPO's checkpoint keeps actor and value network in one tree)."""
     from sesac.agents import serialization

@@ -8,7 +8,7 @@ more than one (the mission, the method and both sections).
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, fields
 from pathlib import Path
 from typing import Any
 
@@ -19,32 +19,10 @@ from sesac.presets import DEFAULT_METHOD, METHODS, get_preset
 _IDENTITY = ("algorithm", "positive_buffer", "cool_down_alpha", "stepwise_curriculum")
 """The parts of the learner that make the method: set by --method, not by an option."""
 
-_SAC_ONLY = (
-    ("sac.relabel", "PPO keeps no buffer"),
-    ("sac.replay_capacity", "PPO keeps no buffer"),
-    ("sac.updates_per_step", "PPO's epochs are its own"),
-    ("sac.actor_average", "a SAC-family variant"),
-    ("sac.mirror", "a SAC-family variant"),
-    ("sac.positive_min_size", "a SAC-family variant"),
-    ("sac.alpha_max", "PPO has no temperature"),
-    ("sac.q_target_max", "PPO has no Q critic"),
-    ("sac.cool_down_counts", "PPO has no temperature"),
-    ("sac.critic_lr_final", "PPO has no Q critic"),
-    ("network.critic_layer_norm", "PPO has no Q critic"),
-)
-"""Learner settings a PPO run must leave at its preset's values, and why."""
-
-
 def _option(path: str) -> str:
     """A dotted field path as the command line spells it: ``agent.sac.q_target_max`` ->
     ``--agent.sac.q-target-max``."""
     return "--" + path.replace("_", "-")
-
-
-def _get(value: Any, path: str) -> Any:
-    for name in path.split("."):
-        value = getattr(value, name)
-    return value
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -122,7 +100,7 @@ class TrainConfig:
 
 def check_sections(cfg: TrainConfig) -> None:
     """The checks across sections, each a one-line ValueError naming the option: the learner is
-    the method's kind; an option of the SAC family is not given to PPO, nor PPO's to the SAC
+    the method's kind; no option of ``agent.sac`` is given to PPO, nor of ``agent.ppo`` to the SAC
     family; a mission's reading is not given on the other mission; an episode fits the buffers."""
     preset = get_preset(cfg.method).setup(cfg.mission)
     agent, env = cfg.agent, cfg.env
@@ -131,12 +109,14 @@ def check_sections(cfg: TrainConfig) -> None:
                 getattr(agent, name), f"{getattr(preset.agent, name)!r}, the method's (choose it with --method: "
                 f"{', '.join(METHODS)})")
     ppo = agent.algorithm == "ppo"
-    if ppo:
-        for path, why in _SAC_ONLY:
-            require(_get(agent, path) == _get(preset.agent, path), _option(f"agent.{path}"), _get(agent, path),
-                    f"used with a SAC-family method ({why})")
-    require(ppo or agent.ppo.normalize_reward == preset.agent.ppo.normalize_reward, "--agent.ppo.normalize-reward",
-            cfg.method, "used with --method ppo (the SAC family has its own --agent.reward-scale)")
+    # The other learner's section would do nothing: say so, naming its first option given.
+    other, why = ("sac", "used with a SAC-family method (PPO reads no --agent.sac.* option)") if ppo else (
+        "ppo", "used with --method ppo (the SAC family reads no --agent.ppo.* option)")
+    for f in fields(getattr(agent, other)):
+        value = getattr(getattr(agent, other), f.name)
+        require(value == getattr(getattr(preset.agent, other), f.name), _option(f"agent.{other}.{f.name}"), value, why)
+    require(not (ppo and agent.network.critic_layer_norm), "--agent.network.critic-layer-norm", True,
+            "used with a SAC-family method (PPO has no Q critic)")
     require(agent.positive_buffer or agent.sac.positive_min_size is None, "--agent.sac.positive-min-size", cfg.method,
             "used with a method that keeps a positive buffer (sac-p, sac-pc, sesac and ours)")
     # A mission's reading given for the other mission would do nothing: say so.

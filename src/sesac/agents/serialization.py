@@ -113,7 +113,7 @@ def check_like(template: Any, tree: Any, what: str = "checkpoint") -> None:
 
     :func:`from_bytes` keeps flax's rule of using only the template's structure; a learner
     restoring its state checks the leaves too, so that a checkpoint of other networks (another
-    ``--encoder-channels``, say) is an error when it is read, not a reshape failure mid-episode.
+    ``--agent.network.encoder-channels``, say) is an error when it is read, not a reshape failure mid-episode.
     """
     leaves = jax.tree_util.tree_leaves_with_path(template)
     got = jax.tree_util.tree_leaves(tree)

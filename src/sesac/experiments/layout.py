@@ -134,7 +134,7 @@ def discover_runs(out: Path) -> dict[str, dict[str, tuple[int, ...]]]:
 
 def same_as_method(path: Path, method: str) -> bool:
     """Whether the run in ``path`` learned and flew exactly what ``method`` would have: a run
-    made with another preset and options (``sesac-plus4 --mirror 0.5 ...``) that the preset
+    made with another preset and options (``sesac-plus4 --agent.sac.mirror 0.5 ...``) that the preset
     ``method`` was later made of. Its learner and environment are compared with those of
     ``method`` under the run's own mission, starts, wind and (SAC family) τ."""
     from sesac.presets import get_preset
