@@ -18,62 +18,67 @@ from sesac.cli import COMMANDS, main
 FILE, DIR, MISSING, UNWRITABLE = "{file}", "{dir}", "{missing}", "{unwritable}"
 
 CASES = [
-    # sesac train: TrainConfig.__post_init__ and validate()
+    # sesac train: each section's __post_init__, the checks across sections, validate()
     (["train", "--seed", "-1"], "--seed", "-1"),
     (["train", "--seed", "abc"], "--seed", "abc"),
     (["train", "--episodes", "0"], "--episodes", "at least 1"),
-    (["train", "--agent-hz", "7"], "--agent-hz", "divisor of --sim-hz 120"),
-    (["train", "--sim-hz", "0"], "--sim-hz", "at least 1"),
-    (["train", "--aircraft", "nope"], "--aircraft", "f16"),
+    (["train", "--env.agent-hz", "7"], "--env.agent-hz", "divisor of --env.sim-hz 120"),
+    (["train", "--env.sim-hz", "0"], "--env.sim-hz", "at least 1"),
+    (["train", "--env.aircraft", "nope"], "--env.aircraft", "f16"),
     (["train", "--mission", "moon"], "--mission", "pam, mtcm"),
     (["train", "--method", "ddpg"], "--method", "sesac"),
-    (["train", "--update-schedule", "often"], "--update-schedule", "episode"),
-    (["train", "--positive-ratio", "2"], "--positive-ratio", "[0, 1]"),
-    (["train", "--encoder-channels", "-1"], "--encoder-channels", "at least 0"),
-    (["train", "--batch-size", "0"], "--batch-size", "at least 1"),
-    (["train", "--batch-size", "-3"], "--batch-size", "-3"),
-    (["train", "--gamma", "1.5"], "--gamma", "[0, 1)"),
-    (["train", "--gamma", "1"], "--gamma", "[0, 1)"),
-    (["train", "--tau", "2"], "--tau", "(0, 1], got 2.0"),
-    (["train", "--tau", "0"], "--tau", "(0, 1]"),
-    (["train", "--actor-lr", "-1"], "--actor-lr", "positive"),
-    (["train", "--critic-lr", "0"], "--critic-lr", "positive"),
-    (["train", "--critic-lr", "-0.001"], "--critic-lr", "positive"),
-    (["train", "--success-score", "nan"], "--success-score", "finite"),
-    (["train", "--alpha-cool", "0"], "--alpha-cool", "positive"),
-    (["train", "--cool-down-threshold", "0"], "--cool-down-threshold", "at least 1"),
-    (["train", "--ppo-n-steps", "0"], "--ppo-n-steps", "at least 1"),
-    (["train", "--curriculum-window", "2"], "--curriculum-window", "N (5)"),
-    (["train", "--learning-starts", "-1"], "--learning-starts", "at least 0"),
+    (["train", "--agent.sac.update-schedule", "often"], "--agent.sac.update-schedule", "episode"),
+    (["train", "--agent.sac.positive-ratio", "2"], "--agent.sac.positive-ratio", "[0, 1]"),
+    (["train", "--agent.network.encoder-channels", "-1"], "--agent.network.encoder-channels", "at least 0"),
+    (["train", "--agent.sac.batch-size", "0"], "--agent.sac.batch-size", "at least 1"),
+    (["train", "--agent.sac.batch-size", "-3"], "--agent.sac.batch-size", "-3"),
+    (["train", "--agent.gamma", "1.5"], "--agent.gamma", "[0, 1)"),
+    (["train", "--agent.gamma", "1"], "--agent.gamma", "[0, 1)"),
+    (["train", "--agent.sac.tau", "2"], "--agent.sac.tau", "(0, 1], got 2.0"),
+    (["train", "--agent.sac.tau", "0"], "--agent.sac.tau", "(0, 1]"),
+    (["train", "--agent.sac.actor-lr", "-1"], "--agent.sac.actor-lr", "positive"),
+    (["train", "--agent.sac.critic-lr", "0"], "--agent.sac.critic-lr", "positive"),
+    (["train", "--agent.sac.critic-lr", "-0.001"], "--agent.sac.critic-lr", "positive"),
+    (["train", "--agent.success-score", "nan"], "--agent.success-score", "finite"),
+    (["train", "--agent.sac.alpha-cool", "0"], "--agent.sac.alpha-cool", "positive"),
+    (["train", "--agent.sac.cool-down-threshold", "0"], "--agent.sac.cool-down-threshold", "at least 1"),
+    (["train", "--agent.ppo.n-steps", "0"], "--agent.ppo.n-steps", "at least 1"),
+    (["train", "--agent.curriculum.pam.window", "2"], "--agent.curriculum.pam.window", "N (5)"),
+    (["train", "--agent.curriculum.mtcm.window", "9"], "--agent.curriculum.mtcm.window", "N (10)"),
+    (["train", "--agent.sac.learning-starts", "-1"], "--agent.sac.learning-starts", "at least 0"),
     (["train", "--checkpoint-every", "0"], "--checkpoint-every", "at least 1"),
-    (["train", "--encoder-init", "oldest"], "--encoder-init", "newest"),
-    (["train", "--encoder-init", "newest", "--encoder-channels", "0"], "--encoder-init", "--encoder-channels 0"),
+    (["train", "--agent.network.encoder-init", "oldest"], "--agent.network.encoder-init", "newest"),
+    (["train", "--agent.network.encoder-init", "newest", "--agent.network.encoder-channels", "0"],
+     "--agent.network.encoder-init", "--agent.network.encoder-channels 0"),
+    (["train", "--agent.algorithm", "ppo"], "--agent.algorithm", "the method's"),
     (["train", "--fork-from", MISSING], "--fork-from", "not a folder"),
     (["train", "--fork-from", FILE], "--fork-from", "not a folder"),
     (["train", "--fork-from", DIR], "--fork-from", "with a checkpoint"),
     (["train", "--trajectory-every", "-1"], "--trajectory-every", "at least 0"),
-    (["train", "--reward-scale", "0"], "--reward-scale", "positive"),
-    (["train", "--reward-scale", "inf"], "--reward-scale", "positive"),
-    (["train", "--shaping-scale", "-1"], "--shaping-scale", "at least 0"),
-    (["train", "--max-time-s", "0"], "--max-time-s", "positive"),
-    (["train", "--max-time-s", "30000"], "--max-time-s", "buffers"),
-    (["train", "--angle-encoding", "degrees"], "--angle-encoding", "sincos"),
-    (["train", "--distance-encoding", "log"], "--distance-encoding", "symlog"),
-    (["train", "--pam-overshoot", "behind"], "--pam-overshoot", "passed"),
-    (["train", "--mission", "mtcm", "--pam-overshoot", "passed"], "--pam-overshoot", "--mission mtcm"),
-    (["train", "--mtcm-aspect-angle", "2d"], "--mtcm-aspect-angle", "--mission pam"),
-    (["train", "--no-mtcm-success-ends"], "--mtcm-success-ends", "--mission pam"),
-    (["train", "--critic-lr-final", "0"], "--critic-lr-final", "a positive number"),
-    (["train", "--replay-capacity", "999"], "--replay-capacity", "in [1000, 10000000]"),
-    (["train", "--method", "ppo", "--replay-capacity", "200000"], "--replay-capacity", "SAC-family"),
-    (["train", "--updates-per-step", "0"], "--updates-per-step", "in [1, 16]"),
-    (["train", "--method", "sesac", "--ppo-normalize-reward", "True"], "--ppo-normalize-reward", "--method ppo"),
-    (["train", "--method", "ppo", "--updates-per-step", "2"], "--updates-per-step", "SAC-family"),
-    (["train", "--method", "ppo", "--critic-lr-final", "1e-4"], "--critic-lr-final", "SAC-family"),
-    (["train", "--mtcm-cone-reward", "streak"], "--mtcm-cone-reward", "--mission pam"),
-    (["train", "--mission", "mtcm", "--mtcm-cone-reward", "streak", "--no-mtcm-success-ends"], "--mtcm-cone-reward",
-     "--no-mtcm-success-ends"),
-    (["train", "--mission", "mtcm", "--mtcm-cone-reward", "never"], "--mtcm-cone-reward", "streak"),
+    (["train", "--agent.reward-scale", "0"], "--agent.reward-scale", "positive"),
+    (["train", "--agent.reward-scale", "inf"], "--agent.reward-scale", "positive"),
+    (["train", "--agent.shaping-scale", "-1"], "--agent.shaping-scale", "at least 0"),
+    (["train", "--env.max-time-s", "0"], "--env.max-time-s", "positive"),
+    (["train", "--method", "sesac", "--env.max-time-s", "30000"], "--env.max-time-s", "buffers"),
+    (["train", "--env.angle-encoding", "degrees"], "--env.angle-encoding", "sincos"),
+    (["train", "--env.distance-encoding", "log"], "--env.distance-encoding", "symlog"),
+    (["train", "--env.pam-overshoot", "behind"], "--env.pam-overshoot", "passed"),
+    (["train", "--mission", "mtcm", "--env.pam-overshoot", "passed"], "--env.pam-overshoot", "--mission mtcm"),
+    (["train", "--env.mtcm-aspect-angle", "2d"], "--env.mtcm-aspect-angle", "--mission pam"),
+    (["train", "--env.no-mtcm-success-ends"], "--env.mtcm-success-ends", "--mission pam"),
+    (["train", "--agent.sac.critic-lr-final", "0"], "--agent.sac.critic-lr-final", "a positive number"),
+    (["train", "--agent.sac.replay-capacity", "999"], "--agent.sac.replay-capacity", "in [1000, 10000000]"),
+    (["train", "--method", "ppo", "--agent.sac.replay-capacity", "200000"], "--agent.sac.replay-capacity", "SAC-family"),
+    (["train", "--agent.sac.updates-per-step", "0"], "--agent.sac.updates-per-step", "in [1, 16]"),
+    (["train", "--method", "sesac", "--agent.ppo.normalize-reward"], "--agent.ppo.normalize-reward", "--method ppo"),
+    (["train", "--method", "ppo", "--agent.sac.updates-per-step", "2"], "--agent.sac.updates-per-step", "SAC-family"),
+    (["train", "--method", "ppo", "--agent.sac.critic-lr-final", "1e-4"], "--agent.sac.critic-lr-final", "SAC-family"),
+    (["train", "--env.mtcm-cone-reward", "streak"], "--env.mtcm-cone-reward", "--mission pam"),
+    (["train", "--mission", "mtcm", "--env.mtcm-cone-reward", "streak", "--env.no-mtcm-success-ends"],
+     "--env.mtcm-cone-reward", "--env.no-mtcm-success-ends"),
+    (["train", "--mission", "mtcm", "--env.mtcm-cone-reward", "never"], "--env.mtcm-cone-reward", "streak"),
+    (["train", "--tau", "1e-3"], "--tau", "did you mean --agent.sac.tau?"),
+    (["train", "--no-mtcm-success-ends"], "--no-mtcm-success-ends", "did you mean --env.no-mtcm-success-ends?"),
     (["train", "--no-such-option", "1"], "--no-such-option", "unrecognized"),
     (["train", "--out", FILE], "--out", "is a file"),
     (["train", "--out", f"{FILE}/run"], "--out", "is a file"),
@@ -121,9 +126,12 @@ CASES = [
     (["compare", "--mission", "moon"], "--mission", "moon"),
     (["compare", "--episodes", "0"], "--episodes", "at least 1"),
     (["compare", "--workers", "0"], "--workers", "at least 1"),
-    (["compare", "--reward-scale", "-1"], "--reward-scale", "positive"),
-    (["compare", "--mission", "pam", "--no-mtcm-success-ends"], "--mtcm-success-ends", "--mission pam"),
-    (["compare", "--mission", "mtcm", "--pam-overshoot", "passed"], "--pam-overshoot", "--mission mtcm"),
+    (["compare", "--agent.reward-scale", "-1"], "--agent.reward-scale", "positive"),
+    (["compare", "--agent.sac.tau", "0"], "--agent.sac.tau", "(0, 1]"),
+    (["compare", "--mission", "pam", "--env.no-mtcm-success-ends"], "--env.mtcm-success-ends", "--mission pam"),
+    (["compare", "--mission", "mtcm", "--env.pam-overshoot", "passed"], "--env.pam-overshoot", "--mission mtcm"),
+    (["compare", "--methods", "sac", "--agent.ppo.n-steps", "0"], "--agent.ppo.n-steps", "at least 1"),
+    (["compare", "--tau", "5e-3"], "--tau", "did you mean --agent.sac.tau?"),
     (["compare", "--out", FILE], "--out", "is a file"),
     (["compare", "--out", f"{UNWRITABLE}/grid"], "--out", "writable"),
     # sesac report
@@ -205,7 +213,10 @@ def test_bad_input_is_one_line_and_exit_code_2(argv, option, says, no_work, path
 def test_an_earlier_evaluation_is_refused_before_any_work(tmp_path, no_work, capsys):
     run = tmp_path / "run"
     (run / "eval").mkdir(parents=True)
-    (run / "config.yaml").write_text("mission: pam\n")
+    from sesac import run_folder
+    from sesac.train_config import TrainConfig
+
+    run_folder.write_config(run, TrainConfig.of("pam", "sesac", out=run))
     (run / "policy.msgpack").write_bytes(b"\x81\xa6params\x80")  # msgpack of {"params": {}}
     (run / "eval" / "results.json").write_text("{}")
     assert main(["evaluate", str(run)]) == 2
@@ -233,7 +244,10 @@ def test_errors_of_the_work_itself_are_not_taken_for_input_errors(monkeypatch, t
 def test_help_is_not_an_error(no_work, capsys):
     with pytest.raises(SystemExit) as exit_:
         main(["train", "--help"])
-    assert exit_.value.code == 0 and "--tau" in capsys.readouterr().out
+    assert exit_.value.code == 0 and "--agent.sac.tau" in capsys.readouterr().out
+    with pytest.raises(SystemExit) as exit_:
+        main(["train", "--help-all"])
+    assert exit_.value.code == 0 and "--agent.sac.q-target-max" in capsys.readouterr().out
 
 
 def test_an_optional_choice_lists_no_none(no_work, tmp_path, capsys):

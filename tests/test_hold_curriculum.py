@@ -14,7 +14,8 @@ import pytest
 
 from sesac.agents.relabel import HoldRelabeler, for_hold
 from sesac.agents.sac import SACLearner
-from sesac.config import MtcmCurriculumConfig, preset
+from sesac.config import MtcmCurriculumConfig
+from sesac.presets import preset
 from sesac.curriculum import HoldCurriculumConfig, StepwiseCurriculum, hold_schedule
 from sesac.envs import MtcmConfig, MtcmCriterion, TargetChaseEnv
 from tests.stubs import StubSimulation, level_state
@@ -51,7 +52,7 @@ def test_the_hold_schedule_names_what_does_not_fit():
         hold_schedule(HOLD, hold=HoldCurriculumConfig(hold_step_s=2.0))  # 1 s -> 30 s by 2 s
     with pytest.raises(ValueError, match="whole number of agent steps"):
         hold_schedule(MtcmConfig(hold_s=3.0), hold=HoldCurriculumConfig(initial_hold_s=0.5, hold_step_s=0.1))
-    with pytest.raises(ValueError, match="N"):
+    with pytest.raises(ValueError, match="n-required"):
         hold_schedule(HOLD, MtcmCurriculumConfig(n_required=0))
 
 

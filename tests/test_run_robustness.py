@@ -158,8 +158,8 @@ def test_restart_moves_the_old_files_aside_and_starts_over(tmp_path, monkeypatch
     before = {p.relative_to(cfg.out): b for p, b in _files(cfg.out).items()}
     monkeypatch.setattr(training, "make_env", lambda c: toy())
     args = ["train", "--mission", "pam", "--method", "sesac", "--episodes", "6", "--seed", "0", "--out", str(cfg.out),
-            "--learning-starts", "30", "--checkpoint-every", "4", "--trajectory-every", "5", "--batch-size", "16",
-            "--ppo-n-steps", "40", "--no-progress"]
+            "--agent.sac.learning-starts", "30", "--checkpoint-every", "4", "--trajectory-every", "5",
+            "--agent.sac.batch-size", "16", "--no-progress"]
     assert main(args) == 2  # without --restart: refused
     capsys.readouterr()
     assert main([*args, "--restart"]) == 0

@@ -56,7 +56,7 @@ class EvaluateArgs:
     (files in RUN/eval/suite-<name>-flyon<S>s unless --out). A dive through the cone into the
     ground is a success of the mission; this tells it from a chase."""
     actor: Literal["final", "last", "checkpoint"] = "final"
-    """Which actor flies: the final policy (policy.msgpack: with --actor-average the averaged
+    """Which actor flies: the final policy (policy.msgpack: with --agent.sac.actor-average the averaged
     actor), the last actor (policy_last.msgpack of an averaging run, else the same
     policy.msgpack; its files go to RUN/eval/last unless --out), or the policy at the run's
     latest checkpoint, the one it would keep if it ended there (an unfinished or stopped run
@@ -294,9 +294,9 @@ def evaluate_suite(run_dir: str | Path, suite: str, episodes: int, out: str | Pa
 
     run_dir = Path(run_dir)
     cfg = load_train_config(run_dir)
-    trained_on = {"starts": cfg.starts, "wind": cfg.wind}
+    trained_on = {"starts": cfg.env.starts, "wind": cfg.env.wind}
     # The suite gives every episode its start and weather; the run's own distribution plays no part.
-    cfg = dataclasses.replace(cfg, starts="nominal", wind="none")
+    cfg = dataclasses.replace(cfg, env=dataclasses.replace(cfg.env, starts="nominal", wind="none"))
     if fly_on_s is None:
         env = make_env(cfg)
     else:

@@ -35,7 +35,6 @@ import threading
 import time
 from collections import deque
 from collections.abc import Callable
-from dataclasses import dataclass
 from datetime import datetime
 from pathlib import Path
 from typing import Any
@@ -46,12 +45,12 @@ from sesac import run_folder
 from sesac.agents import make_learner
 from sesac.agents.networks import to_env_action
 from sesac.agents.reward_scale import RewardScale
-from sesac.config import TrainConfig
 from sesac.curriculum import Schedule, StepwiseCurriculum
 from sesac.metrics import summarize
 from sesac.rollout import episode_seed, make_env, rollout
 from sesac.run_folder import CheckpointError, ConfigMismatchError, EpisodesError, RunFolderError
 from sesac.run_lock import RunLock, RunLockedError
+from sesac.train_config import TrainArgs, TrainConfig
 
 __all__ = [
     "TrainConfig", "TrainArgs", "train", "train_cli", "episode_seed", "ConfigMismatchError", "CheckpointError", "NonFiniteError",
@@ -212,8 +211,8 @@ def _train(cfg: TrainConfig, *, env, env_factory, stop_after: int | None, handle
     low, high = env.action_space.low, env.action_space.high
     learner = make_learner(
         agent_cfg, obs_shape, int(np.prod(env.action_space.shape)), cfg.seed,
-        update_schedule=cfg.update_schedule, learning_starts=cfg.learning_starts, mission=cfg.mission,
-        success_ends=cfg.mtcm_success_ends, cone_reward=cfg.mtcm_cone_reward,
+        update_schedule=agent_cfg.sac.update_schedule, learning_starts=agent_cfg.sac.learning_starts,
+        mission=cfg.mission, success_ends=cfg.env.mtcm_success_ends, cone_reward=cfg.env.mtcm_cone_reward,
     )
     schedule = Schedule.for_mission(cfg.mission, agent_cfg.curriculum)
     if agent_cfg.stepwise_curriculum:
@@ -421,17 +420,6 @@ def _log_tb(writer, row: dict, ep: int) -> None:
     for k, v in scalars.items():
         if v is not None:
             writer.add_scalar(k, float(v), ep)
-
-
-@dataclass(frozen=True)
-class TrainArgs(TrainConfig):
-    """``sesac train``: one run of one method on one mission, written to ``out``.
-
-    Running the same command on an existing folder resumes it from its last checkpoint.
-    """
-
-    restart: bool = False
-    """Start the run over: move the folder's earlier run files to OUT/replaced-<UTC time>/ (nothing is deleted)."""
 
 
 def _train_config(args: TrainConfig) -> TrainConfig:
