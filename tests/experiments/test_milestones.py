@@ -64,3 +64,14 @@ def test_median_interval():
     med, low, high = median_interval([1.0, 2.0, math.inf, math.inf, math.inf], rng)
     assert med == math.inf and low >= 1.0 and high == math.inf
     assert median_interval([1.0, 3.0], rng)[0] == 2.0
+
+
+def test_sesac_report_milestones_only(tmp_path, capsys):
+    from sesac.experiments.report import ReportArgs, report_cli
+
+    _run(tmp_path / "runs" / "pam" / "preset" / "seed10", "pam", 10, [1] * 200, [1] * 200)
+    assert report_cli(ReportArgs(dir=tmp_path / "runs", milestones_only=True)) == 0
+    assert (tmp_path / "runs" / "report" / "milestones_pam.md").is_file()
+    (tmp_path / "empty").mkdir()
+    assert report_cli(ReportArgs(dir=tmp_path / "empty", milestones_only=True)) == 2
+    assert "error: " in capsys.readouterr().err

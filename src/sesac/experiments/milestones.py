@@ -26,7 +26,8 @@ from sesac.run_folder import EPISODES_FILE, read_episodes
 HOLD_EPISODES = 500
 """Holding is judged on the last this many episodes."""
 PAPER_FINAL_GOAL = {"pam": 842, "mtcm": 627}
-"""The paper's converged episode (Tables 5 and 6), the figure the final-goal episode is read against."""
+"""The episode at which the paper's SeSAC reached the final goal (its text: "After 842 episodes", "after 627
+episodes"), the figure the final-goal episode is read against (docs/PROTOCOL.md)."""
 RESAMPLES = 10_000
 
 # (column, heading, how many digits)
@@ -92,7 +93,7 @@ def find_runs(root: Path) -> list[tuple[str, Path]]:
     found = []
     for log in sorted(Path(root).rglob(EPISODES_FILE)):
         run = log.parent
-        if run.name.startswith("seed") and (run / "config.yaml").is_file() and "report" not in run.parts:
+        if run != Path(root) and run.name.startswith("seed") and (run / "config.yaml").is_file() and "report" not in run.parts:
             found.append((run.parent.relative_to(root).as_posix(), run))
     return found
 
@@ -134,7 +135,7 @@ def milestone_tables(root: Path, seed: int = 0) -> dict[str, tuple[pd.DataFrame,
                  f"Competence: {CompetenceRule().needed} of the last {CompetenceRule().window} episodes succeeded, each "
                  "under the final goal. Episodes are 0-based. Median rows: the median over seeds [bootstrap 95 % "
                  f"interval of the median, {RESAMPLES:,} resamples]; 'never': the median seed was not competent. "
-                 f"The paper's converged episode: {PAPER_FINAL_GOAL.get(mission, '–')}.", ""]
+                 f"The paper's SeSAC reached the final goal at episode {PAPER_FINAL_GOAL.get(mission, '–')} (its text).", ""]
         head = ["group", "seed"] + [h for _, h, _ in METRICS]
         lines += ["| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
         for row in rows:

@@ -60,6 +60,9 @@ class ReportArgs:
     """Confidence level of the bootstrap intervals over seeds."""
     resamples: int = DEFAULT_RESAMPLES
     """Bootstrap resamples per interval."""
+    milestones_only: bool = False
+    """Only the protocol's milestones (docs/PROTOCOL.md) of every run under DIR, for a folder of
+    runs that is not a grid of methods (such as results/confirm: <mission>/<group>/seed<k>)."""
     seed: int = 0
     """Seed of the bootstrap's random generator (the report is reproducible)."""
     include_unfinished: bool = False
@@ -600,13 +603,27 @@ def write_report(args: ReportArgs) -> tuple[Path, dict[str, MissionRuns]]:
 
 
 def report_cli(args: ReportArgs) -> int:
-    """Entry point of ``sesac report``: 0 when the report is written, 2 when the folder cannot be read."""
-    try:
-        out, grid = write_report(args)
-    except GridError as err:
-        print(f"sesac report: error: {' '.join(str(err).split())}", file=sys.stderr)
-        return 2
+    """Entry point of ``sesac report``: 0 when the report is written, 2 when the folder cannot be read.
+
+    Beside the tables of a grid it writes the protocol's milestones of every run under DIR
+    (:mod:`sesac.experiments.milestones`); a folder of runs that is not a grid of methods (such
+    as ``results/confirm``: ``<mission>/<group>/seed<k>``) gets them alone with ``--milestones-only``."""
+    from sesac.experiments.milestones import find_runs, write_milestones
+
+    if args.milestones_only:
+        out, grid = Path(args.out) if args.out is not None else Path(args.dir) / "report", {}
+        if not find_runs(Path(args.dir)):
+            print(f"sesac report: error: {args.dir} holds no run folder (<group>/seed<k>/ with episodes.csv)", file=sys.stderr)
+            return 2
+    else:
+        try:
+            out, grid = write_report(args)
+        except GridError as err:
+            print(f"sesac report: error: {' '.join(str(err).split())}", file=sys.stderr)
+            return 2
     for mr in grid.values():
         print("\n".join(status_lines(mr, args)))
+    for path in write_milestones(Path(args.dir), out):
+        print(f"milestones: {path}")
     print(f"report written to {out}")
     return 0
