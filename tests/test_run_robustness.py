@@ -182,7 +182,7 @@ def _damage_row(path: Path, line: int, change) -> None:
 
 @pytest.mark.parametrize(
     ("change", "says"),
-    [(lambda r: r[:16], "16 of 26 fields"), (lambda r: r[:3] + ["1.5e"] + r[4:], "score_success is '1.5e'"),
+    [(lambda r: r[:16], f"16 of {len(run_folder.CSV_COLUMNS)} fields"), (lambda r: r[:3] + ["1.5e"] + r[4:], "score_success is '1.5e'"),
      (lambda r: ["x"] + r[1:], "episode is 'x'")],
     ids=["too few fields", "not a number", "no episode number"],
 )
@@ -208,7 +208,7 @@ def test_a_malformed_row_is_one_line_and_exit_2_and_changes_nothing(tmp_path, mo
 
 def test_only_a_torn_last_row_beyond_the_checkpoint_is_dropped(tmp_path):
     path = tmp_path / "episodes.csv"
-    full = ",".join(map(str, range(26)))
+    full = ",".join(map(str, range(len(run_folder.CSV_COLUMNS))))
 
     def log(*rows_: str, end: str = "\n") -> None:
         path.write_text(",".join(run_folder.CSV_COLUMNS) + "\n" + "\n".join(rows_) + end)
@@ -218,7 +218,7 @@ def test_only_a_torn_last_row_beyond_the_checkpoint_is_dropped(tmp_path):
     assert path.read_text().count("\n") == 4
     log(*[full.replace("0,", f"{i},", 1) for i in range(3)], full.replace("0,", "3,", 1)[:-1], end="")
     with pytest.raises(EpisodesError, match="line 5: a torn row among the 4 episodes"):
-        run_folder.truncate_episodes(tmp_path, 4)  # all 26 fields, a value cut short: no line break
+        run_folder.truncate_episodes(tmp_path, 4)  # every field, a value cut short: no line break
     with pytest.raises(EpisodesError, match="line 5: a torn or malformed row.*no line break"):
         run_folder.read_episodes(path)
 

@@ -8,6 +8,7 @@ import json
 import os
 import signal
 import zipfile
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -136,9 +137,10 @@ def test_a_run_logged_before_a_column_was_added_resumes_with_it(tmp_path):
         csv.writer(f).writerows(old)
     train(part, env=toy())
     got, want = rows(tmp_path / "part"), rows(tmp_path / "full")
-    assert [r["positive_success_share"] for r in got[:4]] == [""] * 4  # unknown in the old rows
-    assert got[4:] == want[4:] and got[:4] == [dict(r, positive_success_share="") for r in want[:4]]
-    assert any(r["positive_success_share"] not in ("", "nan") for r in want)
+    last = CSV_COLUMNS[-1]
+    assert [r[last] for r in got[:4]] == [""] * 4  # unknown in the old rows
+    assert got[4:] == want[4:] and got[:4] == [dict(r, **{last: ""}) for r in want[:4]]
+    assert any(r[last] not in ("", "nan") for r in want)
 
 
 class _InterruptAt(ToyReachEnv):
@@ -647,3 +649,67 @@ def test_a_fork_that_cannot_be_made_is_a_clear_error_and_writes_nothing(tmp_path
 def test_a_run_cannot_fork_from_itself(tmp_path):
     with pytest.raises(ConfigMismatchError, match="the run folder itself"):
         train(cfg_for(tmp_path, "other", fork_from=tmp_path / "other"), env=toy())
+
+
+# ---- competence (docs/PROTOCOL.md) and --stop-when competent --------------------------------------
+def _easy_toy() -> ToyReachEnv:
+    # Starts inside the final radius: every episode succeeds at its first step.
+    return ToyReachEnv(start_distance=0.02, step_size=0.01, arena=4.0, max_steps=12)
+
+
+def test_stop_when_competent_ends_the_run_with_a_checked_loadable_policy(tmp_path):
+    from sesac.competence import CompetenceRule
+    from sesac.evaluation import load_policy
+
+    cfg = cfg_for(tmp_path, method="sac-pc", episodes=200)
+    summary = train(cfg, env=_easy_toy(), stop_when="competent", competence=CompetenceRule(window=5, threshold=0.8))
+    # Competent at episode 4 (episodes 0-4 all succeed under the fixed final goal); the check passes.
+    assert summary["stopped"] == "competent" and summary["finished"] is True
+    assert summary["competence"]["episode"] == 4 and summary["episodes"] == 5
+    assert summary["policy_check"] == {"episode": 4, "episodes": 10, "successes": 10, "passed": True}
+    logged = rows(cfg.out)
+    assert [r["competent"] for r in logged] == ["0", "0", "0", "0", "1"]
+    assert (cfg.out / "checkpoints" / "latest.npz").is_file()
+    actor, params = load_policy(cfg.out, (15, 18), 4)
+    assert params is not None
+
+
+def test_without_stop_when_the_run_goes_on_and_records_its_competence(tmp_path):
+    from sesac.competence import CompetenceRule
+
+    cfg = cfg_for(tmp_path, method="sac-pc", episodes=8)
+    summary = train(cfg, env=_easy_toy(), competence=CompetenceRule(window=5, threshold=0.8))
+    assert "stopped" not in summary and summary["episodes"] == 8
+    assert summary["competence"]["episode"] == 4
+    assert [r["competent"] for r in rows(cfg.out)] == ["0"] * 4 + ["1"] * 4
+
+
+def test_competence_resumes_in_the_middle_of_a_window(tmp_path):
+    from sesac.competence import CompetenceRule
+
+    rule = CompetenceRule(window=5, threshold=0.8)
+    whole = cfg_for(tmp_path, "whole", method="sac-pc", episodes=8)
+    train(whole, env=_easy_toy(), competence=rule)
+    parts = cfg_for(tmp_path, "parts", method="sac-pc", episodes=8)
+    assert train(parts, env=_easy_toy(), competence=rule, stop_after=3)["finished"] is False
+    train(parts, env=_easy_toy(), competence=rule)
+    assert rows(parts.out) == rows(whole.out)
+
+
+def test_stop_when_is_checked():
+    with pytest.raises(ValueError, match="stop_when"):
+        train(cfg_for(Path("/nonexistent")), stop_when="never")
+
+
+def test_a_failed_policy_check_changes_nothing_the_run_learns(tmp_path, monkeypatch):
+    from sesac.competence import CompetenceRule
+
+    rule = CompetenceRule(window=5, threshold=0.8)
+    plain = cfg_for(tmp_path, "plain", method="sac-pc", episodes=30)
+    train(plain, env=_easy_toy(), competence=rule)
+    monkeypatch.setattr(training, "CHECK_SUCCESSES", training.CHECK_EPISODES + 1)  # a check that never passes
+    checked = cfg_for(tmp_path, "checked", method="sac-pc", episodes=30)
+    summary = train(checked, env=_easy_toy(), competence=rule, stop_when="competent")
+    assert "stopped" not in summary and summary["episodes"] == 30  # checked at 4 and 24, never passed
+    assert rows(checked.out) == rows(plain.out)
+    assert (checked.out / "policy.msgpack").read_bytes() == (plain.out / "policy.msgpack").read_bytes()

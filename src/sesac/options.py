@@ -232,8 +232,30 @@ def _preset_run(argv: list[str]):
     return TrainConfig.of(mission, method)
 
 
-_TRAIN_OWN = ("--restart", "--help-all")
+_TRAIN_OWN = ("--restart", "--stop-when", "--help-all")
 """Options of ``sesac train`` itself, not of the run it trains."""
+STOP_WHEN = ("episodes", "competent")
+
+
+def _command_options(argv: list[str]) -> tuple[dict[str, Any], list[str]]:
+    """``--restart`` and ``--stop-when V`` taken out of ``argv``: (their values, the rest)."""
+    own: dict[str, Any] = {}
+    rest: list[str] = []
+    tokens = iter(enumerate(argv))
+    for i, token in tokens:
+        if token == "--":
+            rest += argv[i:]
+            break
+        if token == "--restart":
+            own["restart"] = True
+        elif token == "--stop-when" or token.startswith("--stop-when="):
+            value = token.partition("=")[2] if "=" in token else next(tokens, (None, None))[1]
+            if value not in STOP_WHEN:
+                raise UsageError(f"--stop-when must be one of {', '.join(STOP_WHEN)}, got {value!r}")
+            own["stop_when"] = value
+        else:
+            rest.append(token)
+    return own, rest
 
 
 def parse_train(argv: list[str], prog: str, description: str):
@@ -248,12 +270,14 @@ def parse_train(argv: list[str], prog: str, description: str):
     if "-h" in options or "--help" in options:
         print(train_help(_peek(argv, "--mission", "pam"), _peek(argv, "--method", "")))
         raise SystemExit(0)
-    if "--restart" in options:  # the command's own option, not the run's (config.yaml never records it)
+    own, argv = _command_options(argv)
+    if own:  # the command's own options, not the run's (config.yaml never records them)
         from sesac.train_config import TrainArgs
 
-        i = argv.index("--restart")
-        cfg = parse_train(argv[:i] + argv[i + 1:], prog, description)
-        return TrainArgs(**{f.name: getattr(cfg, f.name) for f in dataclasses.fields(TrainConfig)}, restart=True)
+        cfg = parse_train(argv, prog, description)
+        if own.get("stop_when") == "competent" and cfg.agent.algorithm != "sac":
+            raise UsageError("--stop-when competent checks the final policy of a SAC-family run, not PPO's")
+        return TrainArgs(**{f.name: getattr(cfg, f.name) for f in dataclasses.fields(TrainConfig)}, **own)
     check_old_names(argv)
     default = _preset_run(argv)
     if "--help-all" in options:
@@ -319,6 +343,7 @@ def train_help(mission: str = "pam", method: str = "") -> str:
         "  --fork-from DIR       start from that run's latest checkpoint",
         "  --no-progress         no progress bar",
         "  --restart             start over: move the folder's run files aside",
+        "  --stop-when {episodes,competent}  stop once competent and its policy checks",
         "",
         f"common options of the sections (values: {cfg.method} on {cfg.mission}):",
     ]

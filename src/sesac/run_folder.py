@@ -88,8 +88,10 @@ CSV_COLUMNS = (
     "policy_entropy",
     "positive_share",
     "positive_success_share",
+    "competent",
 )
-"""Columns of ``episodes.csv``, in order (docs/INTERFACES.md)."""
+"""Columns of ``episodes.csv``, in order (docs/INTERFACES.md). ``competent``: 1 from the episode at
+which the run became competent (:mod:`sesac.competence`) on."""
 
 IGNORED_CONFIG_KEYS = ("progress",)
 """Settings that may differ between the parts of a resumed run."""

@@ -146,3 +146,6 @@ class TrainArgs(TrainConfig):
 
     restart: bool = False
     """Start the run over: move the folder's earlier run files to OUT/replaced-<UTC time>/ (nothing is deleted)."""
+    stop_when: str = "episodes"
+    """End the run after all its episodes, or once it is competent (90 of the last 100 episodes
+    succeeded under the final goal) and its final policy passes a check of 10 episodes."""

@@ -50,6 +50,7 @@ from sesac.metrics import summarize
 from sesac.rollout import episode_seed, make_env, rollout
 from sesac.run_folder import CheckpointError, ConfigMismatchError, EpisodesError, RunFolderError
 from sesac.run_lock import RunLock, RunLockedError
+from sesac.competence import CompetenceRule, CompetenceTracker, competent_episode
 from sesac.train_config import TrainArgs, TrainConfig
 
 __all__ = [
@@ -131,6 +132,7 @@ def _progress(enabled: bool, total: int, completed: int, *, success_score: float
     figures = f"score {{task.fields[score]:>6.1f}} success(100, ≥{success_score:g}) {{task.fields[rate]:>4.0%}}"
     if curriculum:
         figures += " level {task.fields[level]:>2}"
+    figures += " {task.fields[competent]}"
     # The figures never wrap nor shrink; the bar takes what they leave of the line.
     keep = dict(table_column=Column(no_wrap=True))
     progress = Progress(
@@ -142,7 +144,7 @@ def _progress(enabled: bool, total: int, completed: int, *, success_score: float
         disable=not enabled,
     )
     task = progress.add_task("episodes", total=total, completed=completed, score=math.nan, rate=0.0, level=0,
-                             wall_before=wall_before)
+                             competent="", wall_before=wall_before)
     return progress, task
 
 
@@ -154,6 +156,8 @@ def train(
     stop_after: int | None = None,
     handle_interrupt: bool = False,
     restart: bool = False,
+    stop_when: str = "episodes",
+    competence: CompetenceRule = CompetenceRule(),
 ) -> dict[str, Any]:
     """Run (or resume) the training run of ``cfg`` in ``cfg.out``; returns the summary.
 
@@ -166,18 +170,39 @@ def train(
     over (without it, a folder with a run's files but no checkpoint is a
     :class:`~sesac.run_folder.RunFolderError`: nothing is deleted unasked).
 
+    ``stop_when="competent"`` ends the run, with its checkpoint, final policy and summary, once it
+    is competent (``competence``: the protocol's 90 of the last 100 final-goal episodes) and its
+    final policy passes a check: 9 of 10 deterministic episodes under the final goal, from seeds
+    apart from training's; a failed check is tried again every 20 episodes. The summary then has
+    ``stopped: "competent"`` and the check's result. ``"episodes"`` runs every episode.
+
     The folder's lock (:mod:`sesac.run_lock`) is held throughout: a second writer of the same
     folder gets :class:`~sesac.run_lock.RunLockedError`.
     """
+    if stop_when not in STOP_WHEN:
+        raise ValueError(f"stop_when must be one of {', '.join(STOP_WHEN)}, got {stop_when!r}")
+    if stop_when == "competent" and cfg.agent.algorithm != "sac":
+        raise ValueError("--stop-when competent checks the final policy of a SAC-family run, not PPO's")
     with RunLock(cfg.out, "run folder"):
         if restart:
             moved = run_folder.replace_run_files(Path(cfg.out))
             if moved is not None:
                 print(f"restarting {cfg.out}: its earlier files are in {moved}", file=sys.stderr)
-        return _train(cfg, env=env, env_factory=env_factory, stop_after=stop_after, handle_interrupt=handle_interrupt)
+        return _train(cfg, env=env, env_factory=env_factory, stop_after=stop_after, handle_interrupt=handle_interrupt,
+                      stop_when=stop_when, competence=competence)
 
 
-def _train(cfg: TrainConfig, *, env, env_factory, stop_after: int | None, handle_interrupt: bool) -> dict[str, Any]:
+STOP_WHEN = ("episodes", "competent")
+"""When a run ends: after all its episodes, or once it is competent and its final policy passes a check."""
+CHECK_EPISODES, CHECK_SUCCESSES, CHECK_EVERY = 10, 9, 20
+"""The final policy's check of ``stop_when="competent"``: successes needed of the episodes flown, and
+the episodes between two checks."""
+CHECK_SEED_OFFSET = 1_000_000
+"""The check's episodes are reset with :func:`episode_seed` of (seed, this + k): apart from training's."""
+
+
+def _train(cfg: TrainConfig, *, env, env_factory, stop_after: int | None, handle_interrupt: bool,
+           stop_when: str = "episodes", competence: CompetenceRule = CompetenceRule()) -> dict[str, Any]:
     """:func:`train`, under the folder's lock."""
     from tensorboardX import SummaryWriter
 
@@ -252,6 +277,11 @@ def _train(cfg: TrainConfig, *, env, env_factory, stop_after: int | None, handle
         run_folder.write_config(run_dir, cfg)
         run_folder.start_episodes(run_dir)
     (run_dir / run_folder.TRAJECTORIES_DIR).mkdir(exist_ok=True)
+    tracker = CompetenceTracker(competence)
+    if resume:  # the episodes so far, as the log holds them (cut at the checkpoint)
+        done_so_far = run_folder.read_episodes(run_dir)
+        for success, final in zip(done_so_far["is_success"], done_so_far["final_goal"]):
+            tracker.update(bool(success), bool(final))
     t0 = time.perf_counter()
 
     def wall() -> float:
@@ -278,6 +308,8 @@ def _train(cfg: TrainConfig, *, env, env_factory, stop_after: int | None, handle
                                curriculum=agent_cfg.stepwise_curriculum, wall_before=wall_before)
     n_this_call = 0
     stopped = False
+    policy_check: dict[str, Any] | None = None
+    competent_stop = False
     last_checkpoint = start  # episodes the newest checkpoint on disk holds (0: none yet)
 
     def stopped_here(ep: int) -> str:
@@ -289,16 +321,25 @@ def _train(cfg: TrainConfig, *, env, env_factory, stop_after: int | None, handle
             for ep in range(start, cfg.episodes):
                 row = _run_episode(env, learner, curriculum, cfg, ep, low, high)
                 row["wall_time_s"] = wall()
+                tracker.update(row["is_success"], row["final_goal"])
+                row["competent"] = int(tracker.episode is not None)
                 log.append(row)
                 recent.append(row["score_success"])
                 _log_tb(writer, row, ep)
-                progress.update(task, advance=1, score=row["score"], rate=float(np.mean(recent)), level=curriculum.level)
+                progress.update(task, advance=1, score=row["score"], rate=float(np.mean(recent)), level=curriculum.level,
+                                competent=_competence_field(tracker))
                 n_this_call += 1
                 done = ep + 1
                 interrupted = stop.requested or (stop_after is not None and n_this_call >= stop_after)
-                if done % cfg.checkpoint_every == 0 or done == cfg.episodes or interrupted:
+                if (stop_when == "competent" and tracker.episode is not None and done < cfg.episodes
+                        and (policy_check is None or ep - policy_check["episode"] >= CHECK_EVERY)):
+                    policy_check = _check_policy(env, learner, curriculum, cfg, ep, low, high)
+                    competent_stop = policy_check["passed"]
+                if done % cfg.checkpoint_every == 0 or done == cfg.episodes or interrupted or competent_stop:
                     checkpoint(done)
                     last_checkpoint = done
+                if competent_stop:
+                    break
                 if interrupted and done < cfg.episodes:
                     stopped = True
                     break
@@ -334,10 +375,55 @@ def _train(cfg: TrainConfig, *, env, env_factory, stop_after: int | None, handle
             "updates": learner.n_updates,
             "wall_time_s": wall(),
             "env_steps_per_s": learner.env_steps / max(wall(), 1e-9),
+            "competence": _competence_summary(run_folder.read_episodes(run_dir), competence),
         }
     )
+    if competent_stop:
+        summary.update(stopped="competent", policy_check=policy_check)
     run_folder.write_summary(run_dir, summary)
     return summary
+
+
+def _competence_field(tracker: CompetenceTracker) -> str:
+    """The progress bar's competence figure: final-goal successes of the window and those needed."""
+    if tracker.episode is not None:
+        return "competent"
+    hits, needed = tracker.progress
+    return f"competent {hits:>2}/{needed}"
+
+
+def _competence_summary(episodes, rule: CompetenceRule) -> dict[str, Any] | None:
+    """summary.json's ``competence``: when the run became competent (episode, env steps, wall time)."""
+    k = competent_episode(episodes["is_success"].to_numpy(), episodes["final_goal"].to_numpy(), rule)
+    if k is None:
+        return {"episode": None, "window": rule.window, "threshold": rule.threshold}
+    row = episodes.iloc[k]
+    return {"episode": int(k), "env_steps": int(row["env_steps"]), "wall_time_s": float(row["wall_time_s"]),
+            "window": rule.window, "threshold": rule.threshold}
+
+
+def _check_policy(env, learner, curriculum: StepwiseCurriculum, cfg: TrainConfig, ep: int, low, high) -> dict[str, Any]:
+    """Fly the run's final policy (the averaged actor where it keeps one) deterministically under the
+    final goal for :data:`CHECK_EPISODES` episodes; passed with :data:`CHECK_SUCCESSES` successes.
+
+    Its resets are seeded apart from training's and each training episode seeds its own reset, so
+    a check changes nothing the run learns."""
+    import jax
+    import jax.numpy as jnp
+
+    params = getattr(learner, "average_actor_params", None)
+    params = learner.actor_params if params is None else params
+    actor = learner.nets.actor
+    mean = jax.jit(lambda p, o: jnp.tanh(actor.apply(p, o[None])[0][0]))
+    final = curriculum.schedule.levels[curriculum.schedule.final_level]
+    successes = 0
+    for k in range(CHECK_EPISODES):
+        flown = rollout(env, lambda obs, info: np.asarray(mean(params, jnp.asarray(obs))),
+                        seed=episode_seed(cfg.seed, CHECK_SEED_OFFSET + k), options={"criterion": final},
+                        to_env=lambda action: to_env_action(action, low, high))
+        successes += int(flown.is_success)
+    return {"episode": int(ep), "episodes": CHECK_EPISODES, "successes": successes,
+            "passed": successes >= CHECK_SUCCESSES}
 
 
 def _run_episode(env, learner, curriculum: StepwiseCurriculum, cfg: TrainConfig, ep: int, low, high) -> dict[str, Any]:
@@ -435,9 +521,10 @@ def train_cli(cfg: TrainConfig) -> int:
     Ctrl-C is handled here (the episode finishes and a checkpoint is written); ``--restart``
     (:class:`TrainArgs`) starts the run over."""
     restart = bool(getattr(cfg, "restart", False))
+    stop_when = str(getattr(cfg, "stop_when", "episodes"))
     cfg = _train_config(cfg)
     try:
-        summary = train(cfg, handle_interrupt=True, restart=restart)
+        summary = train(cfg, handle_interrupt=True, restart=restart, stop_when=stop_when)
     except (ConfigMismatchError, CheckpointError) as e:
         print(f"sesac train: {e}", file=sys.stderr)
         return 2
@@ -456,6 +543,10 @@ def train_cli(cfg: TrainConfig) -> int:
     if not summary.get("finished", False):
         print(f"stopped after episode {summary['episodes_done']}; run the same command to resume", file=sys.stderr)
         return 130
+    if summary.get("stopped") == "competent":
+        check = summary["policy_check"]
+        print(f"competent at episode {summary['competence']['episode']} ({summary['competence']['env_steps']:,} env "
+              f"steps); the final policy succeeded in {check['successes']} of {check['episodes']} check episodes: stopped")
     print(
         f"{cfg.method} on {cfg.mission}: {summary['episodes']} episodes, {summary['successes']} mission successes, "
         f"mean score {summary['mean_score']:.2f}; results in {cfg.out}"
