@@ -713,3 +713,26 @@ def test_a_failed_policy_check_changes_nothing_the_run_learns(tmp_path, monkeypa
     assert "stopped" not in summary and summary["episodes"] == 30  # checked at 4 and 24, never passed
     assert rows(checked.out) == rows(plain.out)
     assert (checked.out / "policy.msgpack").read_bytes() == (plain.out / "policy.msgpack").read_bytes()
+
+
+def test_a_resumed_progress_bar_shows_where_the_run_stands(tmp_path, monkeypatch):
+    shown = []
+    real = training._progress
+
+    def spy(*args, **kwargs):
+        progress, task = real(*args, **kwargs)
+        original = progress.update
+
+        def update(task_id, **fields):
+            shown.append(fields)
+            return original(task_id, **fields)
+
+        progress.update = update
+        return progress, task
+
+    cfg = cfg_for(tmp_path, episodes=8)
+    train(cfg, env=toy(), stop_after=4)
+    monkeypatch.setattr(training, "_progress", spy)
+    train(cfg, env=toy())
+    first = shown[0]
+    assert "advance" not in first and first["score"] == float(rows(cfg.out)[3]["score"])

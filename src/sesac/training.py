@@ -306,6 +306,10 @@ def _train(cfg: TrainConfig, *, env, env_factory, stop_after: int | None, handle
     log = run_folder.EpisodeLog(run_dir)
     progress, task = _progress(cfg.progress, cfg.episodes, start, success_score=agent_cfg.success_score,
                                curriculum=agent_cfg.stepwise_curriculum, wall_before=wall_before)
+    if resume and start > 0:  # a resumed bar shows where the run stands, not nan and 0 %
+        last = run_folder.read_episodes(run_dir).iloc[-1]
+        progress.update(task, score=float(last["score"]), rate=float(np.mean(recent)) if recent else 0.0,
+                        level=curriculum.level, competent=_competence_field(tracker))
     n_this_call = 0
     stopped = False
     policy_check: dict[str, Any] | None = None
