@@ -28,7 +28,7 @@ def _flat(saved: dict) -> dict:
     environment's settings and the (here unset) overrides at the top, the resolved learner in
     ``agent``, the update schedule and learning start at the top too."""
     flat = {k: v for k, v in saved.items() if k not in ("version", "env", "agent")}
-    flat.update(saved["env"])
+    flat.update({k: v for k, v in saved["env"].items() if k in FLAT_NAMES})  # (a newer setting: none)
     sac = dict(saved["agent"]["sac"])
     flat["update_schedule"], flat["learning_starts"] = sac.pop("update_schedule"), sac.pop("learning_starts")
     flat.update({k: None for k in FLAT_NAMES if k not in flat})

@@ -132,15 +132,15 @@ def test_a_run_logged_before_a_column_was_added_resumes_with_it(tmp_path):
         train(part, env=_CrashAt(6))  # checkpoint at 4
     path = tmp_path / "part" / "episodes.csv"
     with path.open(newline="") as f:
-        old = [r[:-1] for r in csv.reader(f)]  # as a run logged before the last column
+        old = [r[:CSV_COLUMNS.index("competent")] for r in csv.reader(f)]  # as a run logged before the last columns
     with path.open("w", newline="") as f:
         csv.writer(f).writerows(old)
     train(part, env=toy())
     got, want = rows(tmp_path / "part"), rows(tmp_path / "full")
-    last = CSV_COLUMNS[-1]
-    assert [r[last] for r in got[:4]] == [""] * 4  # unknown in the old rows
-    assert got[4:] == want[4:] and got[:4] == [dict(r, **{last: ""}) for r in want[:4]]
-    assert any(r[last] not in ("", "nan") for r in want)
+    added = CSV_COLUMNS[CSV_COLUMNS.index("competent"):]
+    assert all(r[c] == "" for r in got[:4] for c in added)  # unknown in the old rows
+    assert got[4:] == want[4:] and got[:4] == [dict(r, **{c: "" for c in added}) for r in want[:4]]
+    assert all(r["competent"] in ("0", "1") for r in want)
 
 
 class _InterruptAt(ToyReachEnv):

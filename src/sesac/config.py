@@ -366,9 +366,18 @@ class EnvConfig:
     """MTCM's cone reward: every, +100 on every cone step (the paper's), or streak, a step that
     breaks a streak short of success takes its +100s back, so only a completed streak pays (a
     variant against farming the cone; MTCM only, with a success that ends the episode)."""
+    mtcm_hold_s: float | None = None
+    """The chase that holds (ours, not the paper; MTCM only): success is this many seconds in a
+    row in the cone and 0.3-2.4 km behind the target, a collision below 0.15 km fails, and the
+    curriculum steps the hold from 1 s up to it (sesac.envs.mtcm, sesac.curriculum.hold_schedule).
+    None: the paper's success, five cone steps."""
 
     def __post_init__(self) -> None:
         check_rates(self.agent_hz, self.sim_hz, "--env.")
+        _check("--env.mtcm-hold-s", self.mtcm_hold_s, self.mtcm_hold_s is None or _positive(self.mtcm_hold_s),
+               "a positive number of seconds")
+        _check("--env.mtcm-hold-s", self.mtcm_hold_s, self.mtcm_hold_s is None or self.mtcm_cone_reward == "every",
+               "None with --env.mtcm-cone-reward streak (the hold pays its own reward)")
         _check("--env.max-time-s", self.max_time_s, self.max_time_s is None or _positive(self.max_time_s),
                "a positive number of seconds")
         _check("--env.mtcm-cone-reward", self.mtcm_cone_reward, self.mtcm_success_ends or self.mtcm_cone_reward == "every",
@@ -385,6 +394,8 @@ class EnvConfig:
         else:
             settings.update(aspect_angle=self.mtcm_aspect_angle, success_ends=self.mtcm_success_ends,
                             cone_reward=self.mtcm_cone_reward)
+            if self.mtcm_hold_s is not None:
+                settings["hold_s"] = self.mtcm_hold_s
         if self.max_time_s is not None:
             settings["max_time_s"] = self.max_time_s
         return settings

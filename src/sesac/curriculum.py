@@ -191,3 +191,12 @@ class StepwiseCurriculum(EpisodeHook):
         # A checkpoint from before the window knew only the run of successes in a row.
         recent = state.get("recent", [True] * self.n_consecutive)
         self.recent = deque((bool(x) for x in recent), maxlen=self.schedule.episodes_window)
+
+
+def run_schedule(mission: str | Mission, cfg: CurriculumConfig, hold_env: MtcmConfig | None = None) -> Schedule:
+    """The schedule a run flies: Table 4's of ``mission`` (:meth:`Schedule.for_mission`), or with
+    ``hold_env`` (an MTCM environment config in the hold mode) :func:`hold_schedule` over the same
+    MTCM curriculum settings."""
+    if hold_env is not None and hold_env.hold_s is not None:
+        return hold_schedule(hold_env, cfg.mtcm)
+    return Schedule.for_mission(mission, cfg)

@@ -125,6 +125,14 @@ class EvaluationExistsError(ValueError):
     """The output folder already holds an evaluation (nothing is overwritten without ``force``)."""
 
 
+def _final_goal(cfg, env):
+    """The final goal of the run of ``cfg``: its schedule's last criterion (the hold chase's own)."""
+    from sesac.curriculum import run_schedule
+
+    hold_env = env.unwrapped.config if cfg.env.mtcm_hold_s is not None else None
+    return run_schedule(cfg.mission, cfg.agent.curriculum, hold_env).levels[-1]
+
+
 def eval_dir(run_dir: Path, out: str | Path | None, suite: str | None = None, actor: str = "final",
              episode: int | None = None, fly_on_s: float | None = None) -> Path:
     """The folder an evaluation of ``run_dir`` writes to: ``out``, or ``run_dir/eval`` (a suite's:
@@ -217,13 +225,12 @@ def evaluate(
     The files go to ``out`` (default ``run_dir/eval``); one that already holds an evaluation is
     an :class:`EvaluationExistsError` unless ``force``, so an earlier result is never lost.
     """
-    from sesac.curriculum import Schedule
 
     run_dir = Path(run_dir)
     cfg = load_train_config(run_dir)
     if env is None:
         env = make_env(cfg)
-    final = Schedule.for_mission(cfg.mission, cfg.agent.curriculum).levels[-1]
+    final = _final_goal(cfg, env)
     # The policy first: a checkpoint's episodes name the folder, read with the policy it holds.
     act, to_env, checkpoint_ep = policy_pilot(run_dir, env, action_noise, seed, actor)
     out_dir = eval_dir(run_dir, out, actor=actor, episode=checkpoint_ep)
@@ -289,7 +296,6 @@ def evaluate_suite(run_dir: str | Path, suite: str, episodes: int, out: str | Pa
     ``run_dir/eval/suite-<name>``) and return the results. ``fly_on_s`` (MTCM): fly on that long
     after each success and count the successes the aircraft survived (:mod:`sesac.suites`)."""
     import sesac.envs
-    from sesac.curriculum import Schedule
     from sesac.suites import fly_on_settings, fly_suite, suite_episodes, summarize_suite, write_suite
 
     run_dir = Path(run_dir)
@@ -301,7 +307,7 @@ def evaluate_suite(run_dir: str | Path, suite: str, episodes: int, out: str | Pa
         env = make_env(cfg)
     else:
         env = sesac.envs.make(cfg.mission, **fly_on_settings(cfg.mission, cfg.env_settings, fly_on_s))
-    final = Schedule.for_mission(cfg.mission, cfg.agent.curriculum).levels[-1]
+    final = _final_goal(cfg, env)
     act, to_env, checkpoint_ep = policy_pilot(run_dir, env, actor_file=actor)
     out_dir = eval_dir(run_dir, out, suite, actor, episode=checkpoint_ep, fly_on_s=fly_on_s)
     with RunLock(out_dir, "evaluation folder"):  # from the first flight on: a second one is refused at once

@@ -89,9 +89,11 @@ CSV_COLUMNS = (
     "positive_share",
     "positive_success_share",
     "competent",
+    "crit_hold_steps",
 )
 """Columns of ``episodes.csv``, in order (docs/INTERFACES.md). ``competent``: 1 from the episode at
-which the run became competent (:mod:`sesac.competence`) on."""
+which the run became competent (:mod:`sesac.competence`) on; ``crit_hold_steps``: MTCM's hold in
+force, in agent steps (the paper's 5; the chase that holds steps it up to ``hold_s``)."""
 
 IGNORED_CONFIG_KEYS = ("progress",)
 """Settings that may differ between the parts of a resumed run."""

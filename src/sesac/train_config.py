@@ -129,6 +129,8 @@ def check_sections(cfg: TrainConfig) -> None:
             "True with --mission pam (PAM's success always ends the episode)")
     require(cfg.mission == "mtcm" or env.mtcm_cone_reward == default.mtcm_cone_reward, "--env.mtcm-cone-reward",
             env.mtcm_cone_reward, "every with --mission pam (PAM has no cone)")
+    require(cfg.mission == "mtcm" or env.mtcm_hold_s is None, "--env.mtcm-hold-s", env.mtcm_hold_s,
+            "None with --mission pam (PAM has no chase to hold)")
     if env.max_time_s is not None and not ppo:
         # An episode of T steps takes T + 1 buffer slots; a longer one would stop the run midway.
         slots = int(round(env.max_time_s * env.agent_hz)) + 1

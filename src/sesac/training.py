@@ -45,7 +45,7 @@ from sesac import run_folder
 from sesac.agents import make_learner
 from sesac.agents.networks import to_env_action
 from sesac.agents.reward_scale import RewardScale
-from sesac.curriculum import Schedule, StepwiseCurriculum
+from sesac.curriculum import StepwiseCurriculum, run_schedule
 from sesac.metrics import summarize
 from sesac.rollout import episode_seed, make_env, rollout
 from sesac.run_folder import CheckpointError, ConfigMismatchError, EpisodesError, RunFolderError
@@ -72,6 +72,7 @@ def _criterion_columns(criterion) -> dict[str, float | None]:
         "crit_radius_km": getattr(criterion, "radius_km", None),
         "crit_distance_km": getattr(criterion, "distance_km", None),
         "crit_angle_deg": getattr(criterion, "angle_deg", None),
+        "crit_hold_steps": getattr(criterion, "hold_steps", None),
     }
 
 
@@ -234,12 +235,16 @@ def _train(cfg: TrainConfig, *, env, env_factory, stop_after: int | None, handle
         env = (env_factory or make_env)(cfg)
     obs_shape = tuple(env.observation_space.shape)
     low, high = env.action_space.low, env.action_space.high
+    # The chase that holds (--env.mtcm-hold-s) flies its own schedule, and the learner judges
+    # stored steps over the longest hold it asks for.
+    hold = cfg.env.mtcm_hold_s is not None
+    schedule = run_schedule(cfg.mission, agent_cfg.curriculum, env.unwrapped.config if hold else None)
+    hold_kw = dict(hold_steps=schedule.levels[-1].hold_steps) if hold and agent_cfg.algorithm == "sac" else {}
     learner = make_learner(
         agent_cfg, obs_shape, int(np.prod(env.action_space.shape)), cfg.seed,
         update_schedule=agent_cfg.sac.update_schedule, learning_starts=agent_cfg.sac.learning_starts,
-        mission=cfg.mission, success_ends=cfg.env.mtcm_success_ends, cone_reward=cfg.env.mtcm_cone_reward,
+        mission=cfg.mission, success_ends=cfg.env.mtcm_success_ends, cone_reward=cfg.env.mtcm_cone_reward, **hold_kw,
     )
-    schedule = Schedule.for_mission(cfg.mission, agent_cfg.curriculum)
     if agent_cfg.stepwise_curriculum:
         curriculum = StepwiseCurriculum(schedule, agent_cfg.success_score)
     else:
