@@ -193,15 +193,15 @@ def policy_pilot(run_dir: Path, env, action_noise: float = 0.0, seed: int = 0, a
     import jax
     import jax.numpy as jnp
 
-    from sesac.agents.networks import to_env_action
+    from sesac.agents.networks import deterministic_policy, to_env_action
 
     actor, params, episode = load_policy_at(run_dir, env.observation_space.shape, int(np.prod(env.action_space.shape)),
                                             actor_file)
     low, high = env.action_space.low, env.action_space.high
     to_env = lambda a: to_env_action(a, low, high)  # noqa: E731
     if action_noise == 0.0:
-        policy = jax.jit(lambda p, o: jnp.tanh(actor.apply(p, o[None])[0][0]))
-        return (lambda obs, info: np.asarray(policy(params, jnp.asarray(obs)))), to_env, episode
+        policy = deterministic_policy(actor, params)
+        return (lambda obs, info: policy(obs)), to_env, episode
 
     @jax.jit
     def sampled(p, o, step):

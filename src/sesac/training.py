@@ -417,17 +417,14 @@ def _check_policy(env, learner, curriculum: StepwiseCurriculum, cfg: TrainConfig
 
     Its resets are seeded apart from training's and each training episode seeds its own reset, so
     a check changes nothing the run learns."""
-    import jax
-    import jax.numpy as jnp
+    from sesac.agents.networks import deterministic_policy
 
     params = getattr(learner, "average_actor_params", None)
-    params = learner.actor_params if params is None else params
-    actor = learner.nets.actor
-    mean = jax.jit(lambda p, o: jnp.tanh(actor.apply(p, o[None])[0][0]))
+    policy = deterministic_policy(learner.nets.actor, learner.actor_params if params is None else params)
     final = curriculum.schedule.levels[curriculum.schedule.final_level]
     successes = 0
     for k in range(CHECK_EPISODES):
-        flown = rollout(env, lambda obs, info: np.asarray(mean(params, jnp.asarray(obs))),
+        flown = rollout(env, lambda obs, info: policy(obs),
                         seed=episode_seed(cfg.seed, CHECK_SEED_OFFSET + k), options={"criterion": final},
                         to_env=lambda action: to_env_action(action, low, high))
         successes += int(flown.is_success)

@@ -374,6 +374,13 @@ def tanh_log_det(u: jax.Array) -> jax.Array:
     return jnp.sum(2.0 * (jnp.log(2.0) - u - jax.nn.softplus(-2.0 * u)), axis=-1)
 
 
+def deterministic_policy(actor, params):
+    """``obs -> tanh(mean)``: the actor's deterministic action in the unit box, for one observation
+    (what evaluation, the pretrained policies and the stop-when-competent check fly)."""
+    mean = jax.jit(lambda p, o: jnp.tanh(actor.apply(p, o[None])[0][0]))
+    return lambda obs: np.asarray(mean(params, jnp.asarray(obs)))
+
+
 def to_env_action(unit_action: np.ndarray, low: np.ndarray, high: np.ndarray) -> np.ndarray:
     """Rescale an action from [-1, 1] to the Box [low, high] (float32, clipped against rounding)."""
     low = np.asarray(low, np.float32)

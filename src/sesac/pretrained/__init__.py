@@ -60,10 +60,7 @@ class PretrainedPolicy:
 
 def load(mission: str | Mission) -> PretrainedPolicy:
     """The pretrained policy of ``mission`` (``"pam"`` or ``"mtcm"``), ready for any Gymnasium loop."""
-    import jax
-    import jax.numpy as jnp
-
-    from sesac.agents.networks import to_env_action
+    from sesac.agents.networks import deterministic_policy, to_env_action
     from sesac.envs.base import ACTION_HIGH, ACTION_LOW
     from sesac.envs.config import PamConfig
     from sesac.envs.observation import features
@@ -73,9 +70,9 @@ def load(mission: str | Mission) -> PretrainedPolicy:
     run = folder(m)
     # The packaged runs observe the paper's window: 15 frames of the 18 raw features.
     actor, params = load_policy(run, (PamConfig().window, len(features("raw"))), len(ACTION_LOW))
-    mean = jax.jit(lambda p, o: jnp.tanh(actor.apply(p, o[None])[0][0]))
+    mean = deterministic_policy(actor, params)
 
     def act(obs) -> np.ndarray:
-        return to_env_action(np.asarray(mean(params, jnp.asarray(obs, dtype=jnp.float32))), ACTION_LOW, ACTION_HIGH)
+        return to_env_action(mean(np.asarray(obs, dtype=np.float32)), ACTION_LOW, ACTION_HIGH)
 
     return PretrainedPolicy(m.name, provenance(m), act)
