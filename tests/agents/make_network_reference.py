@@ -6,7 +6,8 @@ records, from the flax code:
 - ``policies``: the actor's (mean, log_std) on fixed windows for committed ``policy.msgpack``
   files of several methods and missions;
 - ``checkpoints``: the actor's (mean, log_std) and the twin critics' Q on fixed inputs after
-  restoring a learner from committed ``checkpoints/latest.npz`` files;
+  restoring a learner from the checkpoints of two committed runs (made from their
+  ``checkpoints/latest.npz``; their learner states are in ``tests/data/checkpoint_states/``);
 - ``init``: SHA-256 of the flax msgpack bytes of fresh learner states (parameters, optimizer
   states), and the networks' outputs on fixed inputs under those parameters;
 - ``msgpack``: SHA-256 of ``flax.serialization.to_bytes`` of a tree of every leaf kind.
@@ -45,7 +46,7 @@ CHECKPOINTS = (
     "results/randomized/mtcm-sesac-plus-seed0",
     "results/screen-tau/mtcm-sesac-tau5e-3-seed1",
 )
-"""Committed unfinished runs whose checkpoint is restored."""
+"""Committed unfinished runs whose checkpoint's learner state is restored (``tests/data/checkpoint_states/``)."""
 
 OBS_SHAPE = (15, 18)
 ACTION_DIM = 4
@@ -73,16 +74,24 @@ def unit_actions(n: int = 5, seed: int = 8) -> np.ndarray:
     return np.random.default_rng(seed).uniform(-1, 1, (n, ACTION_DIM)).astype(np.float32)
 
 
-def restored_learner(run_dir: Path):
-    """The learner of ``run_dir``'s config, restored from its ``checkpoints/latest.npz``."""
+def restored_learner(run: str):
+    """The learner of the committed run ``run``'s config, restored from the learner state of its
+    checkpoint (``tests/data/checkpoint_states/``, extracted by ``make_checkpoint_states.py``;
+    the checkpoints themselves are no longer tracked)."""
     from sesac.agents import make_learner
-    from sesac.run_folder import CHECKPOINT_FILE, load_checkpoint, load_train_config
+    from sesac.agents.checkpointing import core_restore
+    from sesac.run_folder import load_train_config
 
-    cfg = load_train_config(run_dir)
+    from tests.agents.make_checkpoint_states import state_dir
+
+    where = state_dir(run)
+    cfg = load_train_config(where)
     learner = make_learner(cfg.agent, OBS_SHAPE, ACTION_DIM, cfg.seed, update_schedule=cfg.agent.sac.update_schedule,
                            learning_starts=cfg.agent.sac.learning_starts, mission=cfg.mission)
-    arrays, meta = load_checkpoint(run_dir / CHECKPOINT_FILE)
-    learner.restore(arrays, meta["learner"])
+    record = json.loads((where / "checkpoint.json").read_text())
+    arrays = {"learner.msgpack": np.frombuffer((where / "learner.msgpack").read_bytes(), np.uint8),
+              "key": np.asarray(record["key"], np.uint32)}
+    core_restore(learner, arrays, record["learner"])
     return learner
 
 
@@ -137,7 +146,7 @@ def main() -> None:
         mean, log_std = actor.apply(params, obs)
         out["policies"][run] = {"mean": _floats(mean), "log_std": _floats(log_std)}
     for run in CHECKPOINTS:
-        learner = restored_learner(ROOT / run)
+        learner = restored_learner(run)
         s, nets = learner.state, learner.nets
         mean, log_std = nets.actor.apply(s.actor_params, obs)
         out["checkpoints"][run] = {"mean": _floats(mean), "log_std": _floats(log_std),

@@ -21,12 +21,13 @@ from sesac.agents import networks, serialization
 from sesac.agents.ppo import PPOLearner
 from sesac.agents.sac import SACLearner
 from sesac.evaluation import load_policy
-from sesac.run_folder import CHECKPOINT_FILE, POLICY_FILE, load_checkpoint
+from sesac.run_folder import POLICY_FILE
 
 from tests.agents.make_network_reference import (
     ACTION_DIM, CHECKPOINTS, INIT_CASES, OBS_SHAPE, OUT, POLICIES, ROOT, agent_config, every_leaf_kind,
     restored_learner, sha256, unit_actions, windows,
 )
+from tests.agents.make_checkpoint_states import state_dir
 
 REFERENCE = json.loads(OUT.read_text())
 
@@ -46,7 +47,7 @@ def test_committed_policies_give_the_actions_of_the_flax_networks(run):
 
 @pytest.mark.parametrize("run", CHECKPOINTS)
 def test_committed_checkpoints_restore_to_the_flax_networks(run):
-    learner = restored_learner(ROOT / run)
+    learner = restored_learner(run)
     ref = REFERENCE["checkpoints"][run]
     s, nets = learner.state, learner.nets
     mean, log_std = nets.actor.apply(s.actor_params, windows())
@@ -84,8 +85,7 @@ def test_every_committed_policy_file_reads_and_writes_back_byte_for_byte():
 
 
 def test_a_committed_checkpoint_state_reads_and_writes_back_byte_for_byte():
-    arrays, _ = load_checkpoint(ROOT / CHECKPOINTS[0] / CHECKPOINT_FILE)
-    data = arrays["learner.msgpack"].tobytes()
+    data = (state_dir(CHECKPOINTS[0]) / "learner.msgpack").read_bytes()
     assert serialization.to_bytes(serialization.msgpack_restore(data)) == data
 
 

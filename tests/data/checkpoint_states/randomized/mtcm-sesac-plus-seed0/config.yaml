@@ -1,0 +1,87 @@
+mission: mtcm
+method: sesac-plus
+episodes: 3000
+seed: 0
+updates: episode
+learning_starts: 1000
+checkpoint_every: 50
+trajectory_every: 100
+progress: false
+agent_hz: 5
+sim_hz: 120
+aircraft: f16
+starts: randomized
+wind: none
+positive_ratio: null
+gamma: null
+actor_lr: null
+critic_lr: null
+batch_size: null
+tau: null
+success_score: null
+cool_down_threshold: null
+alpha_cool: null
+cool_down_mode: null
+positive_reset_on_level_up: null
+relabel: null
+curriculum_window: null
+encoder_channels: null
+ppo_n_steps: null
+agent:
+  algorithm: sac
+  positive_buffer: true
+  cool_down_alpha: true
+  stepwise_curriculum: true
+  gamma: 0.99
+  success_score: 490.0
+  network:
+    hidden_sizes:
+    - 128
+    - 64
+    - 32
+    - 32
+    encoder_channels: 1
+    log_std_min: -20.0
+    log_std_max: 2.0
+  sac:
+    actor_lr: 0.0001
+    critic_lr: 0.001
+    alpha_lr: 0.001
+    batch_size: 128
+    tau: 0.005
+    init_alpha: 1.0
+    target_entropy: null
+    replay_capacity: 100000
+    positive_capacity: 100000
+    positive_ratio: 0.75
+    cool_down_threshold: 50
+    alpha_cool: 0.01
+    cool_down_mode: cumulative
+    relabel: true
+    positive_reset_on_level_up: false
+  ppo:
+    learning_rate: 0.0003
+    n_steps: 2048
+    n_epochs: 10
+    minibatch_size: 64
+    clip_range: 0.2
+    gae_lambda: 0.95
+    ent_coef: 0.0
+    vf_coef: 0.5
+    max_grad_norm: 0.5
+    normalize_advantages: true
+  curriculum:
+    pam_initial_radius_km: 2.0
+    pam_final_radius_km: 0.1
+    pam_step_km: 0.1
+    pam_n_required: 5
+    pam_window: null
+    mtcm_initial_distance_km: 3.5
+    mtcm_final_distance_km: 2.4
+    mtcm_distance_step_km: 0.1
+    mtcm_initial_angle_deg: 45.0
+    mtcm_final_angle_deg: 12.0
+    mtcm_angle_step_deg: 3.0
+    mtcm_n_required: 10
+    mtcm_window: null
+    mtcm_hold_steps: 5
