@@ -107,6 +107,11 @@ class SACConfig:
     updates_per_step: int = 1
     """Gradient steps per environment step (Algorithm 1: one; more reuse each flight harder, as
     REDQ and DroQ do, at that many times the update cost)."""
+    n_step: int = 1
+    """Rewards summed in the critics' target before it bootstraps: sum_{k<m} gamma^k r_{t+k} +
+    gamma^m (1 - d) V(s_{t+m}), m <= n_step stopping at the episode's end (sesac.agents.n_step).
+    1: the 1-step target (the paper, SB3's default). The sums are taken when a batch is drawn, so
+    relabeled rewards enter them; no off-policy correction."""
     actor_average: float | None = None
     """Weight of each episode's actor in an exponential average of the actor's parameters, taken
     at every episode's end once learning has started; the run's final policy
@@ -163,6 +168,7 @@ class SACConfig:
             ("batch-size", self.batch_size >= 1, "at least 1"),
             ("replay-capacity", 1_000 <= self.replay_capacity <= 10_000_000, "in [1000, 10000000] slots"),
             ("updates-per-step", 1 <= self.updates_per_step <= 16, "in [1, 16]"),
+            ("n-step", self.n_step >= 1, "at least 1 (1: the 1-step target)"),
             ("tau", 0.0 < self.tau <= 1.0, "in (0, 1]"),
             ("actor-average", self.actor_average is None or 0.0 < self.actor_average <= 1.0,
              "in (0, 1] (the newest actor's weight)"),

@@ -32,6 +32,9 @@ class Transitions(NamedTuple):
     rewards: np.ndarray
     next_obs: np.ndarray
     terminations: np.ndarray
+    discounts: np.ndarray | None = None
+    """The discount of each target's bootstrap, gamma^m, for n-step batches (sesac.agents.n_step);
+    None: every one is gamma (1-step)."""
 
 
 class BufferArrays(NamedTuple):
@@ -44,6 +47,8 @@ class BufferArrays(NamedTuple):
     pos: np.ndarray
     relabel: np.ndarray | None = None
     """Per-slot records to judge a step again under another criterion (buffers made with relabel_dim)."""
+    valid: np.ndarray | None = None
+    """Whether each slot starts a stored transition: where n-step windows end (sesac.agents.n_step)."""
 
 
 def gather_transitions(arrays: BufferArrays, slots, window: int, xp=np) -> Transitions:
@@ -66,6 +71,11 @@ def gather_transitions(arrays: BufferArrays, slots, window: int, xp=np) -> Trans
         next_obs=w[:, 1:],
         terminations=arrays.terminations[slots].astype(xp.float32),
     )
+
+
+def concatenate(batches: list[Transitions], xp=np) -> Transitions:
+    """One batch of ``batches`` in order (a field None in all of them stays None)."""
+    return Transitions(*(None if x[0] is None else xp.concatenate(x) for x in zip(*batches)))
 
 
 class ReplayBuffer:
@@ -234,7 +244,8 @@ class ReplayBuffer:
 
     def arrays(self) -> "BufferArrays":
         """The arrays that :func:`gather_transitions` reads (views, not copies)."""
-        return BufferArrays(self.frames, self.actions, self.rewards, self.terminations, self.pos, self.relabel)
+        return BufferArrays(self.frames, self.actions, self.rewards, self.terminations, self.pos, self.relabel,
+                            self.valid)
 
     # ---- checkpoint --------------------------------------------------------------------------
     def state_dict(self) -> dict[str, np.ndarray]:
@@ -359,4 +370,4 @@ class MixedSampler:
             return self.replay.gather(rep)
         if len(rep) == 0:
             return self.positive.gather(pos)
-        return Transitions(*(np.concatenate([p, r]) for p, r in zip(self.positive.gather(pos), self.replay.gather(rep))))
+        return concatenate([self.positive.gather(pos), self.replay.gather(rep)])

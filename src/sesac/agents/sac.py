@@ -26,11 +26,12 @@ import numpy as np
 import optax
 
 from sesac.agents.buffers import (
-    BufferArrays, EpisodeBuffer, MixedSampler, ReplayBuffer, Transitions, gather_transitions,
+    BufferArrays, EpisodeBuffer, MixedSampler, ReplayBuffer, Transitions, concatenate, gather_transitions,
 )
 from sesac.agents import serialization
 from sesac.agents.checkpointing import core_checkpoint, core_restore
 from sesac.agents.cool_down import CoolDownAlpha
+from sesac.agents.n_step import gather_n_step
 from sesac.agents.networks import Actor, TwinCritic, make_actor, newest_frame_encoders, tanh_gaussian_sample
 from sesac.agents.relabel import Relabeler, for_hold, for_mission
 from sesac.agents.reward_scale import RewardScale
@@ -132,12 +133,14 @@ def init_state(nets: SACNets, key: jax.Array, obs_shape: tuple[int, ...], init_a
 
 
 def critic_loss(critic_params, state: SACState, nets: SACNets, batch: Transitions, key: jax.Array):
-    """Soft Bellman error of both critics against the clipped double-Q target."""
+    """Soft Bellman error of both critics against the clipped double-Q target (an n-step batch's
+    rewards are its windows' sums, bootstrapped with its ``discounts``: sesac.agents.n_step)."""
     alpha = jnp.exp(state.log_alpha)
     mean, log_std = nets.actor.apply(state.actor_params, batch.next_obs)
     next_action, next_log_prob = tanh_gaussian_sample(mean, log_std, key)
     next_q = nets.critic.apply(state.target_critic_params, batch.next_obs, next_action).min(axis=0)
-    target = batch.rewards + nets.gamma * (1.0 - batch.terminations) * (next_q - alpha * next_log_prob)
+    discount = nets.gamma if batch.discounts is None else batch.discounts
+    target = batch.rewards + discount * (1.0 - batch.terminations) * (next_q - alpha * next_log_prob)
     if nets.q_target_max is not None:  # the ceiling (SACConfig.q_target_max); without it every number is as before
         target = jnp.minimum(target, jnp.float32(nets.q_target_max))
     q = nets.critic.apply(critic_params, batch.obs, batch.actions)
@@ -242,30 +245,38 @@ def _update_and_split(state: SACState, batch: Transitions, key: jax.Array, metri
     return state, key, metric_sum + jnp.stack([metrics[k] for k in METRIC_NAMES])
 
 
-def gather_batch(parts, window: int, relabeler: Relabeler | None, criterion, xp=np) -> Transitions:
+def gather_batch(parts, window: int, relabeler: Relabeler | None, criterion, xp=np, *, n_step: int = 1,
+                 gamma: float | None = None) -> Transitions:
     """One batch from ``parts``, (buffer arrays, slots) pairs in order (positive ones first),
     its rewards (in the learner's scale) and terminations judged under ``criterion`` when
-    ``relabeler`` is given.
+    ``relabeler`` is given; with ``n_step`` > 1, n-step targets discounted by ``gamma``
+    (:func:`sesac.agents.n_step.gather_n_step`).
 
     ``xp`` is ``numpy`` (a single step's batch) or ``jax.numpy`` (inside :func:`_update_loop`).
     """
     batches = []
     for arrays, slots in parts:
+        if n_step > 1:
+            batches.append(gather_n_step(arrays, slots, window, n_step, gamma, relabeler, criterion, xp))
+            continue
         batch = gather_transitions(arrays, slots, window, xp)
         if relabeler is not None:
             history, valid = relabeler.gather(arrays.relabel, arrays.pos, slots, xp)
             rewards, terminated = relabeler.judge(history, valid, criterion, xp, scaled=True)
             batch = batch._replace(rewards=rewards.astype(xp.float32), terminations=terminated.astype(xp.float32))
         batches.append(batch)
-    return batches[0] if len(batches) == 1 else Transitions(*(xp.concatenate(x) for x in zip(*batches)))
+    return batches[0] if len(batches) == 1 else concatenate(batches, xp)
 
 
-def _on_device(buffer: ReplayBuffer, records: bool = True) -> BufferArrays:
+def _on_device(buffer: ReplayBuffer, records: bool = True, valid: bool = False) -> BufferArrays:
     """Device copies of a buffer's arrays, for one call of :func:`_update_loop` (without the
-    relabel records where the update does not judge)."""
+    relabel records where the update does not judge, without the valid flags where it takes no
+    n-step windows)."""
     arrays = buffer.arrays()
     if not records:
         arrays = arrays._replace(relabel=None)
+    if not valid:
+        arrays = arrays._replace(valid=None)
     return BufferArrays(*(None if a is None else jnp.array(a) for a in arrays))
 
 
@@ -273,11 +284,11 @@ MAX_STEPS_PER_CALL = 1024
 """Gradient steps per call of :func:`_update_loop` at most (the slot arrays are this long)."""
 
 
-@partial(jax.jit, static_argnames=("nets", "window", "relabeler"), donate_argnames=("state", "metric_sum"))
+@partial(jax.jit, static_argnames=("nets", "window", "relabeler", "n_step"), donate_argnames=("state", "metric_sum"))
 def _update_loop(state: SACState, key: jax.Array, metric_sum: jax.Array, n: jax.Array, tune_alpha: jax.Array,
                  replay: BufferArrays, positive: BufferArrays | None, replay_slots: jax.Array,
                  positive_slots: jax.Array, criterion: jax.Array, *, nets: SACNets, window: int,
-                 relabeler: Relabeler | None = None):
+                 relabeler: Relabeler | None = None, n_step: int = 1):
     # The first n rows of the slot arrays, one gradient step each, in one call: each batch is
     # gathered from the buffers' arrays inside the call, then the step is _update_and_split's.
     # n and tune_alpha are traced, so one compiled loop serves every episode length and both
@@ -287,7 +298,7 @@ def _update_loop(state: SACState, key: jax.Array, metric_sum: jax.Array, n: jax.
         parts = [(replay, replay_slots[i])]
         if positive is not None:
             parts.insert(0, (positive, positive_slots[i]))
-        batch = gather_batch(parts, window, relabeler, criterion, jnp)
+        batch = gather_batch(parts, window, relabeler, criterion, jnp, n_step=n_step, gamma=nets.gamma)
         key, sub = jax.random.split(key)
         state, metrics = _update(state, batch, sub, nets=nets, tune_alpha=tune_alpha)
         return state, key, metric_sum + jnp.stack([metrics[k] for k in METRIC_NAMES])
@@ -531,12 +542,14 @@ class SACLearner:
         if self.env_steps < self.learning_starts or len(self.replay) == 0 or n <= 0:
             return
         tune = not self.cool_down.frozen
+        n_step = self.cfg.sac.n_step
         if self.relabeler is not None and self.criterion is None:
             raise RuntimeError("a relabeling learner needs set_criterion() before it trains")
         if n == 1:
             pos, rep = self.sampler.sample_slots(self.rng)
             parts = [(buf.arrays(), s) for buf, s in ((self.positive, pos), (self.replay, rep)) if len(s)]
-            batch = gather_batch(parts, self.replay.window, self.relabeler, self.criterion)
+            batch = gather_batch(parts, self.replay.window, self.relabeler, self.criterion, n_step=n_step,
+                                 gamma=self.nets.gamma)
             self.state, self.key, self._metric_sum = _update_and_split(
                 self.state, batch, self.key, self._metric_sum, nets=self.nets, tune_alpha=tune
             )
@@ -544,8 +557,8 @@ class SACLearner:
             n_pos = self.sampler.n_positive
             # Device copies once per call: the buffers change only between calls.
             records = self.relabeler is not None
-            replay = _on_device(self.replay, records)
-            positive = _on_device(self.positive, records) if n_pos else None
+            replay = _on_device(self.replay, records, n_step > 1)
+            positive = _on_device(self.positive, records, n_step > 1) if n_pos else None
             criterion = self.criterion if self.relabeler is not None else np.zeros(1, np.float32)
             for start in range(0, n, MAX_STEPS_PER_CALL):
                 k = min(MAX_STEPS_PER_CALL, n - start)
@@ -556,6 +569,7 @@ class SACLearner:
                 self.state, self.key, self._metric_sum = _update_loop(
                     self.state, self.key, self._metric_sum, np.int32(k), np.bool_(tune), replay, positive,
                     rep_slots, pos_slots, criterion, nets=self.nets, window=self.replay.window, relabeler=self.relabeler,
+                    n_step=n_step,
                 )
         self._n_pending += n
         self._n_positive_drawn += n * self.sampler.n_positive
