@@ -162,6 +162,23 @@ def test_one_step_is_the_current_target():
     assert float(a) == float(b)
 
 
+def test_the_critic_target_bootstraps_with_the_batch_discounts():
+    rng = np.random.default_rng(4)
+    n = 8
+    batch = sac.Transitions(rng.normal(size=(n, 15, 18)).astype(np.float32), rng.uniform(-1, 1, (n, 4)).astype(np.float32),
+                            rng.normal(size=n).astype(np.float32), rng.normal(size=(n, 15, 18)).astype(np.float32),
+                            np.zeros(n, np.float32))
+    network = NetworkConfig(hidden_sizes=(16, 16))
+    nets, quarter = sac.make_nets(4, network, gamma=0.99), sac.make_nets(4, network, gamma=0.25)
+    state = sac.init_state(nets, jax.random.PRNGKey(0), (15, 18))
+    key = jax.random.PRNGKey(5)
+    # gamma^m = 0.25 in the batch: the target of a learner whose gamma is 0.25.
+    a = sac.critic_loss(state.critic_params, state, nets, batch._replace(discounts=np.full(n, 0.25, np.float32)), key)[0]
+    b = sac.critic_loss(state.critic_params, state, quarter, batch, key)[0]
+    assert float(a) == float(b)
+    assert float(sac.critic_loss(state.critic_params, state, nets, batch, key)[0]) != float(a)
+
+
 def _learner(n_step: int, relabel: bool = False):
     cfg = preset("sesac")
     cfg = dataclasses.replace(cfg, sac=dataclasses.replace(cfg.sac, batch_size=8, n_step=n_step, relabel=relabel),

@@ -254,6 +254,8 @@ def gather_batch(parts, window: int, relabeler: Relabeler | None, criterion, xp=
 
     ``xp`` is ``numpy`` (a single step's batch) or ``jax.numpy`` (inside :func:`_update_loop`).
     """
+    if n_step > 1 and gamma is None:
+        raise ValueError("n-step batches need the discount gamma")
     batches = []
     for arrays, slots in parts:
         if n_step > 1:
