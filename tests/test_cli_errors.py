@@ -92,6 +92,8 @@ CASES = [
     (["fly", "--mission", "mtcm", "--fly-on", "10"], "--fly-on", "with --suite"),
     (["fly", "--suite", "randomized", "--fly-on", "10"], "--fly-on", "--mission mtcm"),
     (["fly", "--mission", "mtcm", "--suite", "randomized", "--fly-on", "0"], "--fly-on", "positive"),
+    (["fly", "--suite", "maneuvers"], "--suite", "--mission mtcm"),
+    (["train", "--mission", "pam", "--env.starts", "maneuvers"], "--env.starts", "--mission pam"),
     (["fly", "--out", FILE], "--out", "is a file"),
     (["fly", "--out", UNWRITABLE], "--out", "writable"),
     # sesac evaluate
@@ -257,7 +259,7 @@ def test_an_optional_choice_lists_no_none(no_work, tmp_path, capsys):
     with pytest.raises(SystemExit):
         main(["evaluate", "--help"])
     shown = capsys.readouterr().out
-    assert "--suite {nominal,randomized,wind}" in shown and "{None," not in shown and ",None}" not in shown
+    assert "--suite {nominal,randomized,wind,maneuvers}" in shown and "{None," not in shown and ",None}" not in shown
 
 
 def test_train_help_shows_restart(no_work, capsys):

@@ -177,6 +177,8 @@ def test_evaluate_suite_flies_a_trained_policy_from_the_suite_starts(tmp_path):
     assert not (cfg.out / "eval" / "results.json").exists()  # the nominal evaluation's place is untouched
     # Flying on is for MTCM runs: PAM's success ends the approach.
     assert main(["evaluate", str(cfg.out), "--suite", "randomized", "--episodes", "2", "--fly-on", "5"]) == 2
+    # The maneuvers suite moves the target: MTCM runs only.
+    assert main(["evaluate", str(cfg.out), "--suite", "maneuvers", "--episodes", "2"]) == 2
 
 
 def test_evaluate_flies_an_mtcm_policy_on_after_its_success(tmp_path):

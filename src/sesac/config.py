@@ -29,7 +29,7 @@ CoolDownCounts = Literal["every-level", "final-goal"]
 Mission = Literal["pam", "mtcm"]
 EncoderInit = Literal["mean", "newest"]
 UpdateSchedule = Literal["episode", "step"]
-Starts = Literal["nominal", "randomized"]
+Starts = Literal["nominal", "randomized", "maneuvers"]
 Wind = Literal["none", "light", "moderate"]
 AngleEncoding = Literal["raw", "sincos"]
 DistanceEncoding = Literal["linear", "symlog"]
@@ -342,7 +342,9 @@ class EnvConfig:
     """JSBSim aircraft model."""
     starts: Starts = "nominal"
     """Where episodes start: the paper's fixed start, or drawn from the randomized ranges
-    (altitude 20-30 kft, 260-340 kt, +-20 deg off the target's bearing, ...; sesac.envs.start_ranges)."""
+    (altitude 20-30 kft, 260-340 kt, +-20 deg off the target's bearing, ...; sesac.envs.start_ranges),
+    or (MTCM) the randomized ones with a target that flies S-turns, straight legs or a reversal
+    and changes speed (maneuvers; sesac.envs.motions)."""
     wind: Wind = "none"
     """Weather of every episode: calm, light (up to 15 kt, light turbulence) or moderate (10-30 kt)."""
     angle_encoding: AngleEncoding = "raw"

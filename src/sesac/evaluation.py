@@ -47,9 +47,9 @@ class EvaluateArgs:
     """Sample the actions, with the policy's own std times this (0: tanh of the mean, deterministic;
     1: as in training; 0.1: is the flight robust to small perturbations?)."""
     # The choices without None (tyro would list it): no --suite is the nominal start.
-    suite: Annotated[Literal["nominal", "randomized", "wind"] | None,
-                     tyro.conf.arg(metavar="{nominal,randomized,wind}")] = None
-    """Fly a held-out suite of starts (sesac.suites; --seed plays no part) instead of the nominal start; the files go to RUN/eval/suite-<name> unless --out."""
+    suite: Annotated[Literal["nominal", "randomized", "wind", "maneuvers"] | None,
+                     tyro.conf.arg(metavar="{nominal,randomized,wind,maneuvers}")] = None
+    """Fly a held-out suite of starts (sesac.suites; --seed plays no part) instead of the nominal start; the files go to RUN/eval/suite-<name> unless --out. maneuvers (MTCM): the randomized suite's starts with a target that flies S-turns, straight legs or a reversal and changes speed."""
     fly_on: float | None = None
     """With --suite on an MTCM run: the success (5 cone steps) ends nothing, the policy flies on
     this many seconds after it, and the output says how many successes the aircraft survived
@@ -97,6 +97,9 @@ class EvaluateArgs:
         if self.fly_on is not None:
             require(mission(load_train_config(run).mission).can_fly_on, "--fly-on", self.fly_on,
                     "used on an MTCM run (PAM's success ends the approach)")
+        if self.suite == "maneuvers":
+            require(mission(load_train_config(run).mission).chase, "--suite", self.suite,
+                    "used on an MTCM run (PAM's target does not move)")
         out = eval_dir(run, self.out, self.suite, self.actor, fly_on_s=self.fly_on)
         shown = eval_dir(Path("RUN"), None, self.suite, "checkpoint-epN" if self.actor == "checkpoint" else self.actor)
         option = "--out" if self.out is not None else f"--out (default {shown})"

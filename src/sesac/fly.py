@@ -47,8 +47,8 @@ class FlyArgs:
     """Agent decisions per simulated second."""
     sim_hz: int = 120
     """JSBSim steps per simulated second."""
-    suite: Literal["nominal", "randomized", "wind"] | None = None
-    """Fly a held-out suite of starts (sesac.suites; --seed plays no part) under the final goal and write its success map, instead of episodes from the nominal start."""
+    suite: Literal["nominal", "randomized", "wind", "maneuvers"] | None = None
+    """Fly a held-out suite of starts (sesac.suites; --seed plays no part) under the final goal and write its success map, instead of episodes from the nominal start (maneuvers: MTCM only)."""
     fly_on: float | None = None
     """With --suite on MTCM: fly on this many seconds after each success and count the successes the aircraft survived (as `sesac evaluate --fly-on`)."""
 
@@ -60,6 +60,8 @@ class FlyArgs:
         check_fly_on(self.fly_on, self.suite)
         require(self.fly_on is None or mission(self.mission).can_fly_on, "--fly-on", self.fly_on,
                 "used with --mission mtcm (PAM's success ends the approach)")
+        require(self.suite != "maneuvers" or mission(self.mission).chase, "--suite", self.suite,
+                "used with --mission mtcm (PAM's target does not move)")
 
     @property
     def out_dir(self) -> Path:

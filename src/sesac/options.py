@@ -297,7 +297,7 @@ def parse_train(argv: list[str], prog: str, description: str):
 
 
 _COMMON = (
-    ("--env.starts", "env.starts", "the paper's start, or randomized"),
+    ("--env.starts", "env.starts", "the paper's start, randomized, or maneuvers (MTCM)"),
     ("--env.wind", "env.wind", "none, light or moderate"),
     ("--env.max-time-s", "env.max_time_s", "episode limit [s]; None: mission's"),
     ("--env.[no-]mtcm-success-ends", "env.mtcm_success_ends", "MTCM's success ends the episode"),

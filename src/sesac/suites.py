@@ -6,7 +6,13 @@ back on every call and every policy, learned or scripted, meets the same ones.
 
 - ``nominal``: the paper's fixed start (only JSBSim's seed varies);
 - ``randomized``: :func:`sesac.envs.start_ranges` ``(mission, "randomized")`` in calm air;
-- ``wind``: the randomized starts in ``moderate`` wind and turbulence.
+- ``wind``: the randomized starts in ``moderate`` wind and turbulence;
+- ``maneuvers`` (MTCM): the randomized suite's starts, episode for episode (the same reset seeds,
+  the same aircraft, target and air), each with a target motion drawn on its own seeds
+  (:class:`sesac.envs.motions.MotionRanges`: S-turns, straight legs, a reversal or the circle, half
+  of them with a change of speed). Training never draws it (``--env.starts maneuvers`` draws
+  motions from generators of its own), and flown beside ``randomized`` it is a paired comparison:
+  what changes from one episode to its pair is the target's motion alone.
 
 :func:`fly_suite` flies one (``sesac evaluate --suite`` a policy through it, ``sesac fly --suite``
 the scripted pilot), :func:`summarize_suite` gives the success rate with its 95 % Wilson
@@ -38,11 +44,14 @@ from sesac.missions import Mission
 from sesac.missions import mission as _mission
 from sesac.rollout import Act, rollout
 
-SUITES = ("nominal", "randomized", "wind")
+SUITES = ("nominal", "randomized", "wind", "maneuvers")
 """Names of the evaluation suites."""
 SUITE_ENTROPY = 0x5E5AC_E7A1
 """Root of the suites' seeds; training draws its seeds from (run seed, episode) instead."""
-_SUITE_DISTRIBUTIONS = {"nominal": ("nominal", "none"), "randomized": ("randomized", "none"), "wind": ("randomized", "moderate")}
+_SUITE_DISTRIBUTIONS = {"nominal": ("nominal", "none"), "randomized": ("randomized", "none"), "wind": ("randomized", "moderate"),
+                        "maneuvers": ("maneuvers", "none")}
+_PAIRED_WITH = {"maneuvers": "randomized"}
+"""A suite that flies another's starts, episode for episode, with a motion added."""
 
 
 @dataclass(frozen=True)
@@ -65,11 +74,14 @@ def suite_episodes(mission: str | Mission, suite: str, episodes: int) -> list[Su
     starts, wind = _SUITE_DISTRIBUTIONS[suite]
     config = sesac.envs.default_config(mission, starts=starts, wind=wind)
     nominal = config.nominal_start
+    seeds_of = _PAIRED_WITH.get(suite, suite)
     out = []
     for i in range(episodes):
-        rng = np.random.default_rng(np.random.SeedSequence([SUITE_ENTROPY, SUITES.index(suite), i]))
+        rng = np.random.default_rng(np.random.SeedSequence([SUITE_ENTROPY, SUITES.index(seeds_of), i]))
+        # The motion's own generator: the paired suite's numbers come out of rng unchanged.
+        motion_rng = np.random.default_rng(np.random.SeedSequence([SUITE_ENTROPY, SUITES.index(suite), i]))
         seed = int(rng.integers(0, 2**31 - 1))
-        out.append(SuiteEpisode(i, seed, config.starts.sample(nominal, rng)))
+        out.append(SuiteEpisode(i, seed, config.starts.sample(nominal, rng, motion_rng)))
     return out
 
 

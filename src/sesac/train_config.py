@@ -131,6 +131,8 @@ def check_sections(cfg: TrainConfig) -> None:
             env.mtcm_cone_reward, "every with --mission pam (PAM has no cone)")
     require(cfg.mission == "mtcm" or env.mtcm_hold_s is None, "--env.mtcm-hold-s", env.mtcm_hold_s,
             "None with --mission pam (PAM has no chase to hold)")
+    require(cfg.mission == "mtcm" or env.starts != "maneuvers", "--env.starts", env.starts,
+            "nominal or randomized with --mission pam (PAM's target does not move)")
     if env.max_time_s is not None and not ppo:
         # An episode of T steps takes T + 1 buffer slots; a longer one would stop the run midway.
         slots = int(round(env.max_time_s * env.agent_hz)) + 1

@@ -11,7 +11,7 @@ from sesac.envs.config import FlightConfig, MtcmConfig, PamConfig, config_with
 from sesac.envs.criteria import MtcmCriterion, PamCriterion
 from sesac.envs.mtcm import TargetChaseEnv
 from sesac.envs.pam import PrecisionApproachEnv
-from sesac.envs.starts import STARTS, WINDS, ChaseStart, Start, StartRanges, start_ranges
+from sesac.envs.starts import MOTIONS, STARTS, WINDS, ChaseStart, MotionRanges, Start, StartRanges, start_ranges
 from sesac.missions import MISSIONS, MTCM, PAM, Mission
 from sesac.missions import mission as _mission
 from sesac.sim.simulation import InitialCondition, Weather
@@ -57,10 +57,12 @@ _register()
 
 __all__ = [
     "ENV_IDS",
+    "MOTIONS",
     "STARTS",
     "WINDS",
     "ChaseStart",
     "InitialCondition",
+    "MotionRanges",
     "Start",
     "StartRanges",
     "Weather",

@@ -11,6 +11,7 @@ import numpy as np
 
 from sesac.envs.config import FlightConfig, config_with
 from sesac.envs.criteria import Criterion
+from sesac.envs.motions import motion_generator
 from sesac.envs.observation import FrameWindow, features, frame_function, observation_bounds
 from sesac.envs.starts import Start
 from sesac.envs.rewards import FAILURE_REWARD, failure_reason
@@ -79,6 +80,7 @@ class FlightEnv(gym.Env):
         self._state: AircraftState | None = None
         self._geometry: RelativeGeometry | None = None
         self._needs_reset = True
+        self._motion_rng: np.random.Generator | None = None
 
     # --- the criterion a curriculum tightens ----------------------------------------------------
     @property
@@ -141,7 +143,9 @@ class FlightEnv(gym.Env):
         """Trim the aircraft at the episode's start and fill the window with the first frame.
 
         The start is drawn from ``config.starts`` with the env's generator (the nominal start,
-        drawing nothing, by default). ``options`` override it for this episode:
+        drawing nothing, by default); the target's motion, where the starts draw one (MTCM's
+        ``maneuvers``), with a generator of its own, seeded by ``seed``
+        (:func:`sesac.envs.motions.motion_generator`). ``options`` override it for this episode:
 
         - ``{"start": s}``: a whole :class:`~sesac.envs.starts.Start` of the mission;
         - any field of it by name, e.g. ``{"altitude_ft": 22_000.0, "wind_speed_kts": 20.0}``;
@@ -163,8 +167,10 @@ class FlightEnv(gym.Env):
         # JSBSim's own random numbers follow the environment's generator; drawn first, so that
         # the fixed start draws exactly what it always did.
         sim_seed = int(self.np_random.integers(0, 2**31 - 1))
+        if self.config.starts.target_motions is not None and (seed is not None or self._motion_rng is None):  # type: ignore[attr-defined]
+            self._motion_rng = motion_generator(seed)
         if start is None:
-            start = self.config.starts.sample(self._nominal, self.np_random)  # type: ignore[attr-defined]
+            start = self.config.starts.sample(self._nominal, self.np_random, self._motion_rng)  # type: ignore[attr-defined]
         if fields:
             start = dataclasses.replace(start, **fields)
         start.check_above(self.config.altitude_floor_km)

@@ -10,10 +10,11 @@ from sesac.missions import MTCM
 from sesac.envs.criteria import MtcmCriterion
 from sesac.envs.rewards import (FAILURE_REWARD, MTCM_CONE_REWARD, distance_reward, failure_reason, hold_distance_reward,
                                 hold_step_reward, in_chase_cone, in_hold_band, los_reward)
-from sesac.envs.target import CirclingTarget
+from sesac.envs.motions import target_of
+from sesac.envs.target import CirclingTarget, ManeuveringTarget
 from sesac.sim.geometry import RelativeGeometry, segment_closest_distance
 from sesac.envs.starts import ChaseStart
-from sesac.sim.simulation import FT_TO_M, KT_TO_MPS, AircraftState
+from sesac.sim.simulation import FT_TO_M, AircraftState
 
 
 class TargetChaseEnv(FlightEnv):
@@ -22,7 +23,9 @@ class TargetChaseEnv(FlightEnv):
     ## Target
     A kinematic aircraft at 500 ft MSL, starting 5.0 km ahead of the agent (horizontal) on the
     agent's heading, flying a 3 km circle at 250 kt, turning left (all settings of
-    :class:`sesac.envs.config.MtcmConfig`).
+    :class:`sesac.envs.config.MtcmConfig`). A start's ``target_motion`` may fly it along
+    S-turns, straight legs or a reversal instead, with a change of speed
+    (:mod:`sesac.envs.motions`; ``starts="maneuvers"`` draws them).
 
     ## Observation
     As PAM (15 × 18 frames, or 15 × 21 with ``angle_encoding="sincos"``); AA is the angle between
@@ -122,16 +125,15 @@ class TargetChaseEnv(FlightEnv):
                              "needs the hold mode (hold_s); the paper's cone has no near edge")
         super().set_criterion(criterion)
 
-    def _make_target(self, start: ChaseStart) -> CirclingTarget:
+    def _make_target(self, start: ChaseStart) -> CirclingTarget | ManeuveringTarget:
         bearing_deg = self.config.initial.heading_deg
         bearing = math.radians(bearing_deg)
         d = start.target_distance_km * 1000.0
-        return CirclingTarget(
+        return target_of(
+            start,
             start_enu_m=(d * math.sin(bearing), d * math.cos(bearing), start.target_altitude_ft * FT_TO_M),
             heading_deg=bearing_deg + start.heading_offset_deg + start.target_course_offset_deg,
-            speed_mps=start.target_speed_kts * KT_TO_MPS,
-            radius_m=start.target_radius_km * 1000.0,
-            turn=start.target_turn,
+            horizon_s=self.config.max_time_s,
         )
 
     def _relabel_record(self, previous: RelativeGeometry, geometry: RelativeGeometry, terms: dict[str, float],
