@@ -214,7 +214,8 @@ def test_bad_motion_fields_name_the_field():
                           (dict(target_leg_turn_deg=-5.0), "target_leg_turn_deg"),
                           (dict(target_speed_change_kts=-300.0), "below 0"),
                           (dict(target_speed_change_ramp_s=-1.0), "target_speed_change_ramp_s"),
-                          (dict(target_speed_change_at_s=math.nan), "target_speed_change_at_s")):
+                          (dict(target_speed_change_at_s=math.nan), "target_speed_change_at_s"),
+                          (dict(target_motion="legs", target_speed_kts=0.0), "target_speed_kts > 0")):
         with pytest.raises(ValueError, match=match):
             ChaseStart(**fields)
     with pytest.raises(ValueError, match="motions.motions"):

@@ -112,6 +112,9 @@ class ChaseStart(Start):
         for name in ("target_speed_change_at_s", "target_speed_change_ramp_s"):
             if not (getattr(self, name) >= 0.0 and np.isfinite(getattr(self, name))):
                 raise ValueError(f"{name} must be a finite number >= 0, got {getattr(self, name)!r}")
+        if self.target_motion in ("legs", "reversal") and not self.target_speed_kts > 0.0:
+            raise ValueError(f"target_motion {self.target_motion!r} needs target_speed_kts > 0 "
+                             "(its target_leg_s is a length in seconds at the initial speed)")
         if not self.target_speed_kts + self.target_speed_change_kts >= 0.0:
             raise ValueError(f"target_speed_change_kts={self.target_speed_change_kts!r} takes the target's "
                              f"{self.target_speed_kts!r} kt below 0")
