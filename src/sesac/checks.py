@@ -93,3 +93,30 @@ def check_out_file(path: Path, option: str) -> None:
         raise ValueError(f"{option} must be a file in a folder that can be made, got {str(path)!r}: {str(base)!r} is a file")
     if not _writable(base):
         raise ValueError(f"{option} must be a file in a writable folder, got {str(path)!r}: {str(base)!r} cannot be written")
+
+
+def check_hold(mission: str, hold_s: float | None, band_km: tuple[float, float] | None, collision_km: float | None,
+               agent_hz: int, prefix: str = "--") -> None:
+    """The hold mode's options (``sesac fly --hold-s``; ``sesac train --env.mtcm-hold-s``, ``prefix``
+    ``--env.mtcm-``): MTCM only, a positive whole number of agent steps; the band and the collision
+    range only with it, the band NEAR FAR with 0 <= NEAR < FAR, the collision range at least 0."""
+    if hold_s is not None:
+        require(mission == "mtcm", f"{prefix}hold-s", hold_s, "used with --mission mtcm (PAM has no chase to hold)")
+        steps = hold_s * agent_hz
+        require(hold_s > 0.0 and finite(hold_s) and abs(steps - round(steps)) < 1e-9, f"{prefix}hold-s", hold_s,
+                f"a positive whole number of agent steps (1/{agent_hz} s)")
+    for name, value in (("hold-band-km", band_km), ("hold-collision-km", collision_km)):
+        require(value is None or hold_s is not None, f"{prefix}{name}", value, f"used with {prefix}hold-s")
+    if band_km is not None:
+        near, far = band_km
+        require(0.0 <= near < far and finite(far), f"{prefix}hold-band-km", band_km, "NEAR FAR [km] with 0 <= NEAR < FAR")
+    if collision_km is not None:
+        require(collision_km >= 0.0 and finite(collision_km), f"{prefix}hold-collision-km", collision_km,
+                "a finite number of km at least 0")
+
+
+def hold_settings(hold_s: float | None, band_km: tuple[float, float] | None, collision_km: float | None) -> dict:
+    """The keywords of ``sesac.envs.make`` for the hold mode (none for what is not given)."""
+    given = {"hold_s": hold_s, "hold_band_km": None if band_km is None else tuple(band_km),
+             "hold_collision_km": collision_km}
+    return {k: v for k, v in given.items() if v is not None}

@@ -153,11 +153,13 @@ class FlyOn(gym.Wrapper):
 
 def fly_suite(env, act: Act, episodes: list[SuiteEpisode], criterion, *,
               to_env: Callable[[np.ndarray], np.ndarray] | None = None,
-              on_reset: Callable[[], None] | None = None, fly_on_s: float | None = None) -> list[SuiteOutcome]:
+              on_reset: Callable[[], None] | None = None, fly_on_s: float | None = None,
+              on_step: Callable[[dict[str, Any]], None] | None = None) -> list[SuiteOutcome]:
     """Fly ``act(obs, info) -> action`` through the suite's starts under ``criterion``.
 
     ``to_env`` maps the action onto the env's box (see :func:`sesac.rollout.rollout`);
-    ``on_reset`` runs before each episode (a pilot that keeps state forgets it there).
+    ``on_reset`` runs before each episode (a pilot that keeps state forgets it there), ``on_step``
+    with each step's ``info`` (``sesac.hold_report.HoldRecorder``).
     ``fly_on_s``: fly on that long after each success (``env`` made with :func:`fly_on_settings`).
     """
     if fly_on_s is not None:
@@ -171,6 +173,8 @@ def fly_suite(env, act: Act, episodes: list[SuiteEpisode], criterion, *,
         def on_step(*step) -> None:  # the time of the success, which need not end the episode
             if not success_time and getattr(env.unwrapped, "succeeded", False):
                 success_time.append(float(step[-1]["sim_time_s"]))
+            if on_step is not None:
+                on_step(step[-1])
 
         flown = rollout(env, act, seed=ep.seed, options={"start": ep.start, "criterion": criterion}, to_env=to_env,
                         on_step=on_step)
@@ -228,19 +232,23 @@ def _fly_on_summary(outcomes: list[SuiteOutcome], fly_on_s: float) -> dict[str, 
     }
 
 
-def write_suite(outcomes: list[SuiteOutcome], summary: dict[str, Any], out_dir: Path, title: str) -> dict[str, str]:
-    """Write ``suite.csv`` (one row per episode: its start and outcome), ``results.json`` and the map."""
+def write_suite(outcomes: list[SuiteOutcome], summary: dict[str, Any], out_dir: Path, title: str,
+                extra: dict[str, list] | None = None) -> dict[str, str]:
+    """Write ``suite.csv`` (one row per episode: its start and outcome, then the ``extra`` columns,
+    name -> one value per episode), ``results.json`` and the map."""
+    extra = extra or {}
     out_dir.mkdir(parents=True, exist_ok=True)
     start_names = [f.name for f in dataclasses.fields(outcomes[0].episode.start)]
     fly_on = "fly_on_s" in summary
     with open(out_dir / "suite.csv", "w", newline="") as f:
         w = csv.writer(f)
         w.writerow(["index", "seed", *start_names, "is_success", "failure", "score", "steps", "time_s"]
-                   + (["flown_on_s", "survived"] if fly_on else []))
-        for o in outcomes:
+                   + (["flown_on_s", "survived"] if fly_on else []) + list(extra))
+        for i, o in enumerate(outcomes):
             start = [getattr(o.episode.start, name) for name in start_names]
             w.writerow([o.episode.index, o.episode.seed, *start, int(o.is_success), o.failure, o.score, o.steps, o.time_s]
-                       + (["" if o.flown_on_s is None else o.flown_on_s, int(o.survived)] if fly_on else []))
+                       + (["" if o.flown_on_s is None else o.flown_on_s, int(o.survived)] if fly_on else [])
+                       + [values[i] for values in extra.values()])
     files = {"csv": str(out_dir / "suite.csv"), "map": str(plot_suite_map(outcomes, summary, out_dir / "suite_map.png", title)),
              "results": str(out_dir / "results.json")}
     (out_dir / "results.json").write_text(json.dumps(summary | {"files": files}, indent=2) + "\n")
@@ -287,8 +295,8 @@ def suite_dir(base: Path, suite: str, fly_on_s: float | None = None) -> Path:
     return Path(base) / (f"suite-{suite}" + ("" if fly_on_s is None else f"-flyon{fly_on_s:g}s"))
 
 
-def print_suite(summary: dict[str, Any], label: str) -> None:
-    """One line of a suite's outcome, then its files."""
+def print_suite(summary: dict[str, Any], label: str, extra_lines: list[str] = ()) -> None:
+    """One line of a suite's outcome, ``extra_lines`` (``sesac.hold_report.hold_lines``), then its files."""
     low, high = summary["success_rate_ci95"]
     t = summary["mean_time_to_success_s"]
     failures = ", ".join(f"{k} {v}" for k, v in summary["failures"].items()) or "none"
@@ -302,5 +310,7 @@ def print_suite(summary: dict[str, Any], label: str) -> None:
         print(f"  flown on {summary['fly_on_s']:g} s after the success: {summary['survived']}/{summary['episodes']} survived "
               f"({summary['survived_rate']:.1%}, 95% CI {low:.1%}-{high:.1%}); the successes ended: {ended}"
               + ("" if m is None else f"; a failure came a median {m:.1f} s after the success"))
+    for line in extra_lines:
+        print(line)
     for name, path in summary["files"].items():
         print(f"  {name}: {path}")

@@ -40,8 +40,10 @@ def acmi_text(
     ]
     rpy = traj.agent_rpy_deg
     fixed_target = mission(traj.mission).fixed_target
+    bookmarks = _hold_bookmarks(traj)
     for k, t in enumerate(np.asarray(traj.t_s, dtype=float)):
         lines.append(f"#{t:.2f}")
+        lines.extend(f"0,Event=Bookmark|{text}" for text in bookmarks.get(k, ()))
         e, n, u = (float(x) for x in traj.agent_enu_m[k])
         dlon, dlat = _lon_lat(e, n, lat0_deg)
         if rpy is not None:
@@ -62,6 +64,19 @@ def acmi_text(
                 pose += f",Name=Target,Type={kind},Color=Red"
             lines.append(f"2,T={pose}")
     return "\n".join(lines) + "\n"
+
+
+def _hold_bookmarks(traj: Trajectory) -> dict[int, list[str]]:
+    """Sample index -> Tacview bookmarks: the first sample of the hold and its last."""
+    mask = traj.hold_mask()
+    if mask is None or not mask.any():
+        return {}
+    inside = np.flatnonzero(mask)
+    start, end = traj.hold_t_s
+    marks: dict[int, list[str]] = {}
+    marks.setdefault(int(inside[0]), []).append(f"hold starts ({start:.1f} s)")
+    marks.setdefault(int(inside[-1]), []).append(f"hold ends ({end:.1f} s, {end - start:.0f} s held)")
+    return marks
 
 
 def write_acmi(traj: Trajectory, path: str | Path, **kwargs) -> Path:

@@ -29,6 +29,9 @@ class Trajectory:
     # Agent attitude (roll, pitch, yaw in degrees), for the ACMI file; optional.
     agent_rpy_deg: np.ndarray | None = None
     target_heading_deg: np.ndarray | None = None
+    hold_t_s: tuple[float, float] | None = None
+    """MTCM's hold mode: the simulated times the hold that won began and ended [s], drawn thick
+    and green and bookmarked in the ACMI file (None: no hold)"""
 
     def save(self, path: str | Path) -> None:
         """Write the trajectory as a compressed ``.npz`` (see docs/INTERFACES.md)."""
@@ -37,6 +40,8 @@ class Trajectory:
             extra["agent_rpy_deg"] = self.agent_rpy_deg
         if self.target_heading_deg is not None:
             extra["target_heading_deg"] = self.target_heading_deg
+        if self.hold_t_s is not None:
+            extra["hold_t_s"] = np.array(self.hold_t_s, np.float64)
         np.savez_compressed(
             path,
             mission=np.array(self.mission),
@@ -69,7 +74,15 @@ class Trajectory:
                 crit_angle_deg=float(z["crit_angle_deg"]),
                 agent_rpy_deg=z["agent_rpy_deg"] if "agent_rpy_deg" in z else None,
                 target_heading_deg=z["target_heading_deg"] if "target_heading_deg" in z else None,
+                hold_t_s=tuple(float(x) for x in z["hold_t_s"]) if "hold_t_s" in z else None,
             )
+
+    def hold_mask(self) -> np.ndarray | None:
+        """Which samples lie in the hold (None without one)."""
+        if self.hold_t_s is None:
+            return None
+        t = np.asarray(self.t_s, dtype=float)
+        return (t >= self.hold_t_s[0] - 1e-9) & (t <= self.hold_t_s[1] + 1e-9)
 
 
 def _sphere(ax, center_km: np.ndarray, radius_km: float) -> None:
@@ -124,6 +137,11 @@ def draw_trajectory(ax, traj: Trajectory, *, title: str | None = None) -> None:
             tail = t[-2] - t[-1]
             if np.linalg.norm(tail) > 0:
                 _cone(ax, t[-1], tail, traj.crit_distance_km, traj.crit_angle_deg)
+    hold = traj.hold_mask()
+    if hold is not None and hold.any():  # the hold: both tracks thick and green
+        ax.plot(a[hold, 0], a[hold, 1], a[hold, 2], color="tab:green", linewidth=3.5,
+                label=f"hold {traj.hold_t_s[0]:.0f}-{traj.hold_t_s[1]:.0f} s")
+        ax.plot(t[hold, 0], t[hold, 1], t[hold, 2], color="tab:green", linewidth=3.5)
     both = np.vstack([a, t])
     low, high = both.min(axis=0), both.max(axis=0)
     low[2] = 0.0
