@@ -95,13 +95,14 @@ def check_out_file(path: Path, option: str) -> None:
         raise ValueError(f"{option} must be a file in a writable folder, got {str(path)!r}: {str(base)!r} cannot be written")
 
 
-def check_hold(mission: str, hold_s: float | None, band_km: tuple[float, float] | None, collision_km: float | None,
+def check_hold(mission: str | None, hold_s: float | None, band_km: tuple[float, float] | None, collision_km: float | None,
                agent_hz: int, prefix: str = "--") -> None:
     """The hold mode's options (``sesac fly --hold-s``; ``sesac train --env.mtcm-hold-s``, ``prefix``
-    ``--env.mtcm-``): MTCM only, a positive whole number of agent steps; the band and the collision
+    ``--env.mtcm-``): MTCM only (unless ``mission`` is None: the caller checks it), a positive whole
+    number of agent steps; the band and the collision
     range only with it, the band NEAR FAR with 0 <= NEAR < FAR, the collision range at least 0."""
     if hold_s is not None:
-        require(mission == "mtcm", f"{prefix}hold-s", hold_s, "used with --mission mtcm (PAM has no chase to hold)")
+        require(mission in (None, "mtcm"), f"{prefix}hold-s", hold_s, "used with --mission mtcm (PAM has no chase to hold)")
         steps = hold_s * agent_hz
         require(hold_s > 0.0 and finite(hold_s) and abs(steps - round(steps)) < 1e-9, f"{prefix}hold-s", hold_s,
                 f"a positive whole number of agent steps (1/{agent_hz} s)")

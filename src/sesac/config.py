@@ -20,7 +20,7 @@ import dataclasses
 from dataclasses import dataclass, field
 from typing import Any, Literal, get_args
 
-from sesac.checks import check_rates, finite, require
+from sesac.checks import check_hold, check_rates, finite, hold_settings, require
 from sesac.envs.criteria import MtcmCriterion, PamCriterion
 
 Algorithm = Literal["sac", "ppo"]
@@ -371,11 +371,22 @@ class EnvConfig:
     row in the cone and 0.3-2.4 km behind the target, a collision below 0.15 km fails, and the
     curriculum steps the hold from 1 s up to it (sesac.envs.mtcm, sesac.curriculum.hold_schedule).
     None: the paper's success, five cone steps."""
+    mtcm_hold_band_km: tuple[float, float] | None = None
+    """With --env.mtcm-hold-s: the range band NEAR FAR [km] a hold step needs; FAR must be the
+    curriculum's final distance (--agent.curriculum.mtcm.final-distance-km). None: 0.3 2.4."""
+    mtcm_hold_collision_km: float | None = None
+    """With --env.mtcm-hold-s: a closest approach under this range [km] is the failure collision.
+    None: 0.15."""
 
     def __post_init__(self) -> None:
         check_rates(self.agent_hz, self.sim_hz, "--env.")
         _check("--env.mtcm-hold-s", self.mtcm_hold_s, self.mtcm_hold_s is None or _positive(self.mtcm_hold_s),
                "a positive number of seconds")
+        if self.mtcm_hold_band_km is not None:  # a list, read back from config.yaml, becomes a tuple
+            object.__setattr__(self, "mtcm_hold_band_km", tuple(float(x) for x in self.mtcm_hold_band_km))
+            _check("--env.mtcm-hold-band-km", self.mtcm_hold_band_km, len(self.mtcm_hold_band_km) == 2, "NEAR FAR")
+        check_hold(None, self.mtcm_hold_s, self.mtcm_hold_band_km, self.mtcm_hold_collision_km, self.agent_hz,
+                   "--env.mtcm-")
         _check("--env.mtcm-hold-s", self.mtcm_hold_s, self.mtcm_hold_s is None or self.mtcm_cone_reward == "every",
                "None with --env.mtcm-cone-reward streak (the hold pays its own reward)")
         _check("--env.max-time-s", self.max_time_s, self.max_time_s is None or _positive(self.max_time_s),
@@ -394,8 +405,7 @@ class EnvConfig:
         else:
             settings.update(aspect_angle=self.mtcm_aspect_angle, success_ends=self.mtcm_success_ends,
                             cone_reward=self.mtcm_cone_reward)
-            if self.mtcm_hold_s is not None:
-                settings["hold_s"] = self.mtcm_hold_s
+            settings.update(hold_settings(self.mtcm_hold_s, self.mtcm_hold_band_km, self.mtcm_hold_collision_km))
         if self.max_time_s is not None:
             settings["max_time_s"] = self.max_time_s
         return settings

@@ -20,6 +20,7 @@ import numpy as np
 import tyro
 
 from sesac.checks import check_fly_on, check_out_dir, require
+from sesac.hold_report import HoldRecorder, hold_lines, hold_pictures, hold_report, suite_hold
 from sesac.missions import mission
 from sesac.rollout import episode_seed, make_env, rollout
 from sesac.run_folder import (
@@ -117,7 +118,7 @@ def read_run_config(run_dir: Path):
                          f"({type(e).__name__}: {' '.join(str(e).split())})") from e
 
 
-EVAL_FILES = ("results.json", "trajectory.npz", "trajectory.png", "episode.acmi")
+EVAL_FILES = ("results.json", "trajectory.npz", "trajectory.png", "episode.acmi", "chase.png")
 """What :func:`evaluate` writes; any of them in the output folder means an earlier evaluation."""
 
 
@@ -131,6 +132,11 @@ def _final_goal(cfg, env):
 
     hold_env = env.unwrapped.config if cfg.env.mtcm_hold_s is not None else None
     return run_schedule(cfg.mission, cfg.agent.curriculum, hold_env).levels[-1]
+
+
+def _hold_recorder(cfg) -> HoldRecorder | None:
+    """The recorder of the hold report for a run in MTCM's hold mode (None in the paper's mode)."""
+    return None if cfg.env.mtcm_hold_s is None else HoldRecorder(cfg.env.mtcm_hold_s)
 
 
 def eval_dir(run_dir: Path, out: str | Path | None, suite: str | None = None, actor: str = "final",
@@ -246,14 +252,20 @@ def _evaluate_into(out_dir: Path, run_dir: Path, cfg, env, final, act, to_env, c
     """:func:`evaluate`'s flights and files, under the output folder's lock."""
     from sesac.viz.trajectory import plot_trajectory
 
-    scores, successes, first = [], [], None
+    hold = _hold_recorder(cfg)
+    scores, successes, first, chases = [], [], None, []
     for i in range(episodes):
+        if hold is not None:
+            hold.reset()
         flown = rollout(
             env, act, seed=episode_seed(seed + 1_000_003, i),  # away from training seeds
             options={"criterion": final}, to_env=to_env, record=first is None,
+            on_step=None if hold is None else (lambda *step: hold.step(step[-1])),
         )
         scores.append(flown.score)
         successes.append(flown.is_success)
+        if hold is not None:
+            chases.append(hold.chase(i, flown.is_success, flown.failure))
         if first is None:
             first = flown.trajectory(cfg.mission, episode=i, criterion=final)
     scores_a = np.array(scores)
@@ -273,10 +285,15 @@ def _evaluate_into(out_dir: Path, run_dir: Path, cfg, env, final, act, to_env, c
         "scores": [float(s) for s in scores],
         "files": {},
     }
+    if hold is not None:
+        result["hold"] = hold_report(chases, hold.goal_s)
     if force:  # the old files go only now, once the new evaluation is done, and none of them stays
         for name in EVAL_FILES:
             (out_dir / name).unlink(missing_ok=True)
     if first is not None:
+        if hold is not None:  # before the trajectory's files: it marks the hold on them
+            result["files"]["chase_png"] = str(hold_pictures(hold, 0, chases[0], first, env.unwrapped.config, out_dir,
+                                                             f"{cfg.mission} {cfg.method} seed {cfg.seed}, episode 0"))
         first.save(out_dir / "trajectory.npz")
         result["files"]["trajectory_png"] = str(plot_trajectory(first, out_dir / "trajectory.png"))
         try:
@@ -310,15 +327,20 @@ def evaluate_suite(run_dir: str | Path, suite: str, episodes: int, out: str | Pa
     final = _final_goal(cfg, env)
     act, to_env, checkpoint_ep = policy_pilot(run_dir, env, actor_file=actor)
     out_dir = eval_dir(run_dir, out, suite, actor, episode=checkpoint_ep, fly_on_s=fly_on_s)
+    hold = _hold_recorder(cfg)
     with RunLock(out_dir, "evaluation folder"):  # from the first flight on: a second one is refused at once
         outcomes = fly_suite(env, act, suite_episodes(cfg.mission, suite, episodes), final, to_env=to_env,
-                             fly_on_s=fly_on_s)
+                             fly_on_s=fly_on_s, on_reset=None if hold is None else hold.reset,
+                             on_step=None if hold is None else hold.step)
         summary = {"run_dir": str(run_dir), "mission": cfg.mission, "method": cfg.method, "seed": cfg.seed,
                    "trained_on": trained_on, "suite": suite,
                    "actor": actor} | ({"checkpoint_episode": checkpoint_ep} if actor == "checkpoint" else {}) \
             | summarize_suite(outcomes, fly_on_s)
+        extra = {}
+        if hold is not None:
+            summary["hold"], extra = suite_hold(hold, outcomes)
         summary["files"] = write_suite(outcomes, summary, out_dir,
-                                       f"{cfg.mission} {cfg.method} seed {cfg.seed}, {suite} suite")
+                                       f"{cfg.mission} {cfg.method} seed {cfg.seed}, {suite} suite", extra)
     return summary
 
 
@@ -337,7 +359,7 @@ def _evaluate_cli(args: EvaluateArgs) -> int:
         from sesac.suites import print_suite
 
         r = evaluate_suite(args.run_dir, args.suite, args.episodes, out=args.out, actor=args.actor, fly_on_s=args.fly_on)
-        print_suite(r, f"{r['mission']} {r['method']} seed {r['seed']}")
+        print_suite(r, f"{r['mission']} {r['method']} seed {r['seed']}", hold_lines(r["hold"]) if "hold" in r else [])
         return 0
     r = evaluate(args.run_dir, args.episodes, args.seed, out=args.out, force=args.force, action_noise=args.action_noise,
                  actor=args.actor)
@@ -348,6 +370,8 @@ def _evaluate_cli(args: EvaluateArgs) -> int:
         f"{r['episodes']} episodes ({noise}): success rate {r['success_rate']:.0%}, score mean {r['mean_score']:.2f} "
         f"(std {r['std_score']:.2f}, min {r['min_score']:.2f}, max {r['max_score']:.2f})"
     )
+    for line in hold_lines(r["hold"]) if "hold" in r else []:
+        print(line)
     for name, path in r["files"].items():
         print(f"  {name}: {path}")
     return 0

@@ -170,14 +170,14 @@ def fly_suite(env, act: Act, episodes: list[SuiteEpisode], criterion, *,
             on_reset()
         success_time: list[float] = []
 
-        def on_step(*step) -> None:  # the time of the success, which need not end the episode
+        def watch(*step) -> None:  # the time of the success, which need not end the episode
             if not success_time and getattr(env.unwrapped, "succeeded", False):
                 success_time.append(float(step[-1]["sim_time_s"]))
             if on_step is not None:
                 on_step(step[-1])
 
         flown = rollout(env, act, seed=ep.seed, options={"start": ep.start, "criterion": criterion}, to_env=to_env,
-                        on_step=on_step)
+                        on_step=watch)
         time_s = success_time[0] if flown.is_success and success_time else float(flown.info["sim_time_s"])
         flown_on = env.flown_on_s if fly_on_s is not None and flown.is_success else None
         outcomes.append(SuiteOutcome(ep, flown.is_success, flown.failure, flown.score, flown.steps, time_s, flown_on))

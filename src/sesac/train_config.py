@@ -14,6 +14,7 @@ from typing import Any
 
 from sesac.checks import check_aircraft, check_out_dir, require
 from sesac.config import AgentConfig, EnvConfig, Mission, changed
+from sesac.envs.config import MtcmConfig
 from sesac.presets import DEFAULT_METHOD, METHODS, get_preset
 
 _IDENTITY = ("algorithm", "positive_buffer", "cool_down_alpha", "stepwise_curriculum")
@@ -131,6 +132,12 @@ def check_sections(cfg: TrainConfig) -> None:
             env.mtcm_cone_reward, "every with --mission pam (PAM has no cone)")
     require(cfg.mission == "mtcm" or env.mtcm_hold_s is None, "--env.mtcm-hold-s", env.mtcm_hold_s,
             "None with --mission pam (PAM has no chase to hold)")
+    if env.mtcm_hold_s is not None:  # the schedule's final goal is the band's far edge (curriculum.hold_schedule)
+        far = (env.mtcm_hold_band_km or MtcmConfig.hold_band_km)[1]
+        final = agent.curriculum.mtcm.final_distance_km
+        require(far == final, "--env.mtcm-hold-band-km", env.mtcm_hold_band_km,
+                f"a band whose far edge is the curriculum's final distance, {final:g} km "
+                "(--agent.curriculum.mtcm.final-distance-km)")
     if env.max_time_s is not None and not ppo:
         # An episode of T steps takes T + 1 buffer slots; a longer one would stop the run midway.
         slots = int(round(env.max_time_s * env.agent_hz)) + 1
