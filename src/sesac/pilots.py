@@ -60,20 +60,41 @@ class HoldTrail:
 
     On the default 3 km circle a trailer at range R sits about atan(R / 3 km) off the target's
     course, so the 12° cone allows R up to about 0.63 km: the trail range is 0.45 km, inside the
-    0.3 km band edge's margin and the cone's."""
+    0.3 km band edge's margin and the cone's.
+
+    The speed to hold is the target's plus a closure toward the trail range, bounded so that idle
+    thrust can still brake it to the target's speed by the trail range (``brake_mps2``), and
+    capped by the speed at which turning with the target needs no more than ``turn_bank_deg`` of
+    bank; the throttle reaches the afterburner to catch a fast target. Within ``turn_within_km``
+    the pilot banks with the target's turn (feed-forward), and it climbs to shed speed it cannot
+    brake."""
 
     range_km: float = 0.45
     """the range to trail at [km]"""
     above_km: float = 0.03
     """the aim point's height above the target [km] (more would tilt AA, a 3D angle)"""
+    behind_per_height: float = 0.5
+    """while high above the target, the aim point lies behind it on its track by this times the
+    height above it [km per km] (at most half the horizontal range): the descent ends behind the
+    target, not over it, where AA (a 3D angle) passes 90°"""
     gain_mps_per_km: float = 60.0
     """speed above the target's per km beyond range_km [m/s per km]"""
     speed_margin_mps: float = 60.0
     """bound on that correction [m/s]"""
-    weave_beyond_km: float = 1.5
-    """S-turns only beyond this range [km]"""
-    weave_above_mps: float = 30.0
-    """... and only while this much faster than the speed to hold [m/s]"""
+    brake_mps2: float = 0.5
+    """the deceleration the closure may count on: it stays under sqrt(2 brake (D - range_km)) [m/s²]"""
+    max_throttle: float = 1.0
+    """throttle limit (the F-16's afterburner is above 0.5)"""
+    turn_bank_deg: float = 60.0
+    """the bank that turning with the target may take at most, which caps the speed [deg]"""
+    turn_within_km: float = 3.0
+    """bank with the target's turn (feed-forward) within this range [km]"""
+    slow_above_mps: float = 50.0
+    """shed speed (climb, S-turn) while this much faster than the speed to hold [m/s] ..."""
+    slow_beyond_km: float = 1.5
+    """... and farther than this [km]"""
+    climb_deg: float = 10.0
+    """the flight path to climb at (at least) to shed speed [deg]"""
     weave_deg: float = 60.0
     """heading offset of the S-turns [deg]"""
     weave_period_s: float = 20.0
@@ -90,7 +111,7 @@ class PursuitPilot:
     With ``hold`` (a :class:`HoldTrail`, for MTCM's hold mode, ``MtcmConfig.hold_s``) it trails
     the target in the band instead of closing through it: it aims at the target itself (a little
     above), holds the target's speed (from ``info["target_enu_m"]`` and ``info["sim_time_s"]`` of
-    successive steps) corrected toward the trail range, and S-turns while it is too fast.
+    successive steps) corrected toward the trail range, turns with it, and climbs while too fast.
     """
 
     def __init__(
@@ -127,6 +148,7 @@ class PursuitPilot:
         self._target_velocity = None
         self._last_time_s = None
         self._target_speed_mps = None
+        self._target_turn_rad_s = None
 
     def act(self, obs: np.ndarray, info: dict | None = None) -> np.ndarray:
         """The action for the newest frame of ``obs``.
@@ -146,13 +168,23 @@ class PursuitPilot:
             position = np.asarray(info["target_enu_m"], dtype=float)
             time_s = info.get("sim_time_s")
             if self._last_target is not None and not np.array_equal(position, self._last_target):
+                previous = self._target_velocity
                 self._target_velocity = position - self._last_target
                 if time_s is not None and self._last_time_s is not None and time_s > self._last_time_s:
-                    self._target_speed_mps = float(np.linalg.norm(self._target_velocity)) / (time_s - self._last_time_s)
+                    dt = time_s - self._last_time_s
+                    self._target_speed_mps = float(np.linalg.norm(self._target_velocity)) / dt
+                    if previous is not None:  # the course's change: + turning right
+                        self._target_turn_rad_s = wrap_angle(math.atan2(self._target_velocity[0], self._target_velocity[1])
+                                                             - math.atan2(previous[0], previous[1])) / dt
             self._last_target = position
             self._last_time_s = time_s
         if self.hold is not None:
             dz += self.hold.above_km
+            tv = self._target_velocity
+            if tv is not None and math.hypot(tv[0], tv[1]) > 0.0:
+                back = min(self.hold.behind_per_height * max(0.0, -dz), 0.5 * math.hypot(dx, dy))
+                dx -= back * tv[0] / math.hypot(tv[0], tv[1])
+                dy -= back * tv[1] / math.hypot(tv[0], tv[1])
         elif self.mission.chase and self._target_velocity is not None:
             tv = self._target_velocity
             speed = math.hypot(tv[0], tv[1])
@@ -169,12 +201,14 @@ class PursuitPilot:
             dz += self.lead_above_km
         aim_heading = math.atan2(dx, dy)
         aim_pitch = math.atan2(dz, math.hypot(dx, dy))
+        speed = math.sqrt(u * u + v * v + w * w)
+        distance = math.sqrt(dx * dx + dy * dy + dz * dz)
         if self.hold is not None and self._last_time_s is not None:
             h = self.hold
-            far = math.sqrt(dx * dx + dy * dy + dz * dz) > h.weave_beyond_km
-            if far and math.sqrt(u * u + v * v + w * w) > self._speed_to_hold(f) + h.weave_above_mps:
+            if distance > h.slow_beyond_km and speed > self._speed_to_hold(f) + h.slow_above_mps:
                 # Too fast to trail (the dive from 25,000 ft builds 300 m/s), and idle thrust alone
-                # would not shed it in time: S-turns bleed it.
+                # would not shed it in time: climbing trades it for height, S-turns bleed it.
+                aim_pitch = max(aim_pitch, math.radians(h.climb_deg))
                 side = math.sin(2.0 * math.pi * self._last_time_s / h.weave_period_s)
                 aim_heading += math.copysign(math.radians(h.weave_deg), side)
         # Flight-path angle from pitch and angle of attack (exact for wings level, fine in turns).
@@ -186,25 +220,35 @@ class PursuitPilot:
         # the body velocities (over the ground) give: the sideways part turned level by the bank.
         drift = math.atan2(v * math.cos(phi) - w * math.sin(phi), u) if self.track_steering else 0.0
         heading_error = wrap_angle(aim_heading - psi - drift)
-        bank_cmd = _clip(boost * g.bank_per_heading * heading_error, g.max_bank_rad)
+        bank_cmd = boost * g.bank_per_heading * heading_error
+        if self.hold is not None and self._target_turn_rad_s is not None and distance < self.hold.turn_within_km:
+            # The bank that turns at the target's rate at our speed: the line of sight then stays put.
+            bank_cmd += math.atan(speed * self._target_turn_rad_s / 9.81)
+        bank_cmd = _clip(bank_cmd, g.max_bank_rad)
         aileron = _clip(g.roll_per_bank * (bank_cmd - phi) - g.roll_damping * p)
         # In a bank, more pull is needed to hold the flight path; divide by cos(bank), bounded.
         pull = boost * g.pitch_per_gamma * (aim_pitch - gamma) / max(0.3, math.cos(phi))
         elevator = _clip(-pull + g.pitch_damping * q)
         throttle = self.throttle
         if self.mission.chase:
-            speed = math.sqrt(u * u + v * v + w * w)
-            throttle = min(0.49, max(0.0, 0.3 + 0.02 * (self._speed_to_hold(f) - speed)))
+            limit = 0.49 if self.hold is None else self.hold.max_throttle
+            throttle = min(limit, max(0.0, 0.3 + 0.02 * (self._speed_to_hold(f) - speed)))
         return np.array([aileron, elevator, throttle, 0.0], dtype=np.float32)
 
-
     def _speed_to_hold(self, frame) -> float:
-        """``chase_speed_mps``; with ``hold``, the target's speed corrected toward its range."""
+        """``chase_speed_mps``; with ``hold``, the target's speed corrected toward its range within
+        the braking limit, capped by the bank that turning with the target takes (:class:`HoldTrail`)."""
         if self.hold is None or self._target_speed_mps is None:
             return self.chase_speed_mps
         h = self.hold
         excess_km = float(frame[_I["D"]]) * DISTANCE_SCALE_KM - h.range_km
-        return self._target_speed_mps + _clip(h.gain_mps_per_km * excess_km, h.speed_margin_mps)
+        closure = _clip(h.gain_mps_per_km * excess_km, h.speed_margin_mps)
+        if excess_km > 0.0:
+            closure = min(closure, math.sqrt(2.0 * h.brake_mps2 * excess_km * 1000.0))
+        speed = self._target_speed_mps + closure
+        if self._target_turn_rad_s is not None and abs(self._target_turn_rad_s) > 1e-4:
+            speed = min(speed, 9.81 * math.tan(math.radians(h.turn_bank_deg)) / abs(self._target_turn_rad_s))
+        return speed
 
 
 def make_pilot(mission: str | Mission, policy: str, seed: int = 0, hold: bool = False):
