@@ -14,6 +14,18 @@ from sesac.viz.trajectory import Trajectory, plot_trajectory
 PNG = b"\x89PNG\r\n\x1a\n"
 
 
+def _pixels(path, rgb, tol: int = 6) -> int:
+    """How many pixels of the PNG at ``path`` are within ``tol`` of the colour ``rgb`` (0-255)."""
+    from matplotlib.image import imread
+
+    image = np.round(imread(path)[..., :3] * 255)
+    return int(np.all(np.abs(image - np.array(rgb)) <= tol, axis=-1).sum())
+
+
+GREEN = (44, 160, 44)  # matplotlib's tab:green
+SHADE = tuple(round(0.8 * 255 + 0.2 * c) for c in GREEN)  # tab:green at alpha 0.2 over white
+
+
 def _trajectory(hold_t_s=None) -> Trajectory:
     t = np.arange(0.0, 10.2, 0.2)
     agent = np.stack([np.cos(t / 3) * 3000, np.sin(t / 3) * 3000, np.full_like(t, 200.0)], axis=1)
@@ -37,7 +49,7 @@ def test_the_acmi_file_bookmarks_the_hold_and_the_trajectory_keeps_it(tmp_path):
 def test_the_pictures_draw_the_hold(tmp_path):
     # The hold's thick green tracks change the picture.
     held, plain = plot_trajectory(_trajectory((4.0, 8.0)), tmp_path / "held.png"), plot_trajectory(_trajectory(), tmp_path / "plain.png")
-    assert held.read_bytes()[:8] == PNG and held.read_bytes() != plain.read_bytes()
+    assert held.read_bytes()[:8] == PNG and _pixels(held, GREEN) > 300 + _pixels(plain, GREEN)
     t = np.arange(0.2, 10.2, 0.2)
     series = {"sim_time_s": t, "range_km": 1.0 - 0.05 * t, "aa_deg": 20 - t, "hca_deg": 15 - t,
               "hold_s": np.clip(t - 4.0, 0, None)}
@@ -45,7 +57,7 @@ def test_the_pictures_draw_the_hold(tmp_path):
     shaded = plot_chase(series, tmp_path / "chase.png", hold_t_s=(4.0, 8.0), **kwargs)
     unshaded = plot_chase(series, tmp_path / "chase_none.png", **kwargs)
     assert shaded.read_bytes()[:8] == PNG and shaded.stat().st_size > 20_000
-    assert shaded.read_bytes() != unshaded.read_bytes()
+    assert _pixels(shaded, SHADE) > 20_000 and _pixels(unshaded, SHADE) < 1_000
 
 
 def test_fly_the_scripted_pilot_in_the_hold_mode(tmp_path, capsys):
