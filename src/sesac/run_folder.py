@@ -36,9 +36,10 @@ import json
 import math
 import os
 import shutil
-from dataclasses import MISSING, fields, is_dataclass
+from dataclasses import MISSING, dataclass, field, fields, is_dataclass
+from datetime import datetime
 from pathlib import Path
-from typing import Any
+from typing import Any, NamedTuple
 
 import numpy as np
 import pandas as pd
@@ -419,7 +420,7 @@ def check_fresh(run_dir: Path) -> None:
 def replace_run_files(run_dir: Path) -> Path | None:
     """Move the run files of ``run_dir`` (:func:`run_files`) into a new ``run_dir/replaced-<UTC
     time>/`` and return it (None: there were none). Nothing is deleted."""
-    from datetime import datetime, timezone
+    from datetime import timezone
 
     run_dir = Path(run_dir)
     found = run_files(run_dir)
@@ -836,3 +837,153 @@ def write_summary(run_dir: Path, summary: dict[str, Any]) -> None:
 def read_summary(run_dir: str | Path) -> dict[str, Any]:
     """The run's ``summary.json``."""
     return json.loads((Path(run_dir) / SUMMARY_FILE).read_text())
+
+
+# ---- a run's start and end ----------------------------------------------------------------------
+RUN_KINDS = ("finished", "fresh", "resume", "fork")
+"""How a training run finds its folder (:class:`RunStart`)."""
+
+
+@dataclass(frozen=True)
+class RunStart:
+    """What :func:`open_run` found in a run's folder, and what the run does with it.
+
+    ``kind``: ``"finished"`` (nothing to train; ``summary`` is the run's), ``"fresh"`` (an empty
+    folder), ``"resume"`` (the folder's checkpoint) or ``"fork"`` (the checkpoint of ``source``,
+    ``--fork-from``). ``arrays`` and ``meta`` are the checkpoint's (resume and fork); ``note`` is
+    the line to print before the run starts, if any.
+    """
+
+    kind: str
+    run_dir: Path
+    arrays: dict[str, np.ndarray] = field(default_factory=dict)
+    meta: dict[str, Any] = field(default_factory=dict)
+    summary: dict[str, Any] | None = None
+    note: str | None = None
+    source: Path | None = None
+
+    def __post_init__(self) -> None:
+        if self.kind not in RUN_KINDS:
+            raise ValueError(f"kind must be one of {', '.join(RUN_KINDS)}, got {self.kind!r}")
+
+    @property
+    def resumes(self) -> bool:
+        """Whether the run goes on from a checkpoint (its own or a fork's source's)."""
+        return self.kind in ("resume", "fork")
+
+
+class Restored(NamedTuple):
+    """Where a run goes on from (:func:`restore_run`): the episodes done, their wall time, and the
+    score successes of the last 100 of them."""
+
+    episode: int
+    wall_time_s: float
+    recent_success: list[int]
+
+
+def open_run(cfg: TrainConfig) -> RunStart:
+    """Open the folder ``cfg.out`` for the run of ``cfg``: check it and say what the run does.
+
+    A folder with a checkpoint must hold that run's files (:func:`check_resumable`), a config.yaml
+    must be ``cfg``'s (:func:`check_config`); a larger ``cfg.episodes`` extends the run
+    (:func:`extend`), the one write this makes. A fork's source is read and checked
+    (:func:`read_fork_source`), the checkpoint of a resumed run read (:func:`load_checkpoint`).
+    A fresh folder is checked only by :func:`commit_start`, once the run is built.
+    """
+    run_dir = Path(cfg.out)
+    ckpt_path = run_dir / CHECKPOINT_FILE
+    check_resumable(run_dir)
+    if (run_dir / CONFIG_FILE).exists():
+        saved = check_config(run_dir, cfg)
+        if cfg.episodes > saved["episodes"]:
+            extend(run_dir, cfg.episodes)
+        elif is_finished(run_dir):
+            return RunStart("finished", run_dir, summary=read_summary(run_dir))
+    # A fork (--fork-from, a folder without a checkpoint yet) resumes the source's checkpoint; its
+    # folder is written only once that checkpoint has been restored under this command's settings.
+    if cfg.fork_from is not None and not ckpt_path.exists():
+        arrays, meta = read_fork_source(Path(cfg.fork_from), run_dir, cfg)
+        return RunStart("fork", run_dir, arrays, meta, source=cfg.fork_from)
+    if ckpt_path.exists():
+        arrays, meta = load_checkpoint(ckpt_path)
+        written = datetime.fromtimestamp(ckpt_path.stat().st_mtime).astimezone().isoformat(timespec="seconds")
+        note = f"resuming {run_dir} at episode {meta.get('episode', '?')} of {cfg.episodes} (checkpoint of {written})"
+        return RunStart("resume", run_dir, arrays, meta, note=note)
+    return RunStart("fresh", run_dir)
+
+
+def restore_run(start: RunStart, learner, curriculum) -> Restored:
+    """Restore ``learner`` and ``curriculum`` from the checkpoint of ``start`` (resume, fork);
+    where a fresh run starts otherwise. A checkpoint that does not fit them (another layout, a
+    damaged file) is a :class:`CheckpointError`; nothing is written either way."""
+    if not start.resumes:
+        return Restored(0, 0.0, [])
+    meta = start.meta
+    try:
+        learner.restore(start.arrays, meta["learner"])
+        curriculum.load_state_dict(meta["curriculum"])
+        return Restored(int(meta["episode"]), float(meta["wall_time_s"]), list(meta["recent_success"]))
+    except Exception as e:  # a checkpoint of another layout or a damaged one
+        if start.kind == "fork":
+            raise CheckpointError(
+                f"the checkpoint of {start.source} does not fit this command's settings ({type(e).__name__}: {e}); "
+                "a fork may change how the learner trains, not the shapes of its networks and buffers. "
+                "Nothing was written."
+            ) from e
+        raise CheckpointError(
+            f"checkpoint {start.run_dir / CHECKPOINT_FILE} does not fit this run ({type(e).__name__}: {e}). "
+            "Nothing was deleted; move the file away to restart the run from its beginning, or use another --out."
+        ) from e
+
+
+def commit_start(start: RunStart, cfg: TrainConfig) -> str | None:
+    """Write the start of the run, once it is built and restored: a fork's folder (:func:`write_fork`),
+    a resumed run's episodes.csv cut at its checkpoint, or a fresh run's config.yaml and
+    episodes.csv header (in a folder without a run's files, :func:`check_fresh`). The line to
+    print (a fork's), if any."""
+    run_dir, note = start.run_dir, None
+    if start.kind == "fork":  # (write_fork copies the source's episodes.csv already cut at the checkpoint)
+        record = write_fork(Path(start.source), run_dir, cfg, start.arrays, start.meta)
+        changed = ", ".join(f"{k} {a!r} -> {b!r}" for k, (a, b) in record["changed"].items()) or "nothing"
+        note = f"forked {start.source} at episode {record['episode']} into {run_dir}; changed: {changed}"
+    elif start.kind == "resume":
+        truncate_episodes(run_dir, int(start.meta["episode"]))
+    elif start.kind == "fresh":
+        check_fresh(run_dir)  # a run's files without a checkpoint: nothing is wiped unasked
+        run_dir.mkdir(parents=True, exist_ok=True)
+        write_config(run_dir, cfg)
+        start_episodes(run_dir)
+    else:
+        raise ValueError(f"a {start.kind} run has nothing to start")
+    (run_dir / TRAJECTORIES_DIR).mkdir(exist_ok=True)
+    return note
+
+
+def write_run_checkpoint(run_dir: Path, learner, curriculum, *, episode: int, wall_time_s: float,
+                         recent_success: list[int]) -> None:
+    """Write the run's checkpoint at an episode boundary: the learner's state (parameters, optimizer
+    states, buffers, RNG), the curriculum's, and the episodes, wall time and recent score successes
+    the run goes on from (:func:`restore_run` reads them back)."""
+    arrays, learner_meta = learner.checkpoint()
+    save_checkpoint(
+        Path(run_dir) / CHECKPOINT_FILE,
+        arrays,
+        {
+            "episode": episode,
+            "wall_time_s": wall_time_s,
+            "curriculum": curriculum.state_dict(),
+            "learner": learner_meta,
+            "recent_success": list(recent_success),
+        },
+    )
+
+
+def finalize(run_dir: Path, learner, summary: dict[str, Any]) -> None:
+    """End a run: write its final policy (the averaged actor where the learner keeps one, with the
+    last actor beside it; else the actor), then ``summary.json``, which marks it finished."""
+    average = getattr(learner, "average_actor_params", None)
+    if average is None:
+        write_policy(run_dir, learner.actor_params)
+    else:
+        write_policy(run_dir, average, last_actor_params=learner.actor_params)
+    write_summary(run_dir, summary)

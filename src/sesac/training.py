@@ -35,7 +35,6 @@ import threading
 import time
 from collections import deque
 from collections.abc import Callable
-from datetime import datetime
 from pathlib import Path
 from typing import Any
 
@@ -204,116 +203,44 @@ CHECK_SEED_OFFSET = 1_000_000
 
 def _train(cfg: TrainConfig, *, env, env_factory, stop_after: int | None, handle_interrupt: bool,
            stop_when: str = "episodes", competence: CompetenceRule = CompetenceRule()) -> dict[str, Any]:
-    """:func:`train`, under the folder's lock."""
+    """:func:`train`, under the folder's lock: open the run, build, restore, loop, finalize."""
     from tensorboardX import SummaryWriter
 
     run_dir = Path(cfg.out)
     agent_cfg = cfg.agent
-    ckpt_path = run_dir / run_folder.CHECKPOINT_FILE
-    run_folder.check_resumable(run_dir)
-    if (run_dir / run_folder.CONFIG_FILE).exists():
-        saved = run_folder.check_config(run_dir, cfg)
-        if cfg.episodes > saved["episodes"]:
-            run_folder.extend(run_dir, cfg.episodes)
-        elif run_folder.is_finished(run_dir):
-            return run_folder.read_summary(run_dir)
-    # A fork (--fork-from, a folder without a checkpoint yet) resumes the source's checkpoint; its
-    # folder is written only once that checkpoint has been restored under this command's settings.
-    forking = cfg.fork_from is not None and not ckpt_path.exists()
-    resume = forking or ckpt_path.exists()
-    arrays, meta = {}, {}
-    if forking:
-        arrays, meta = run_folder.read_fork_source(Path(cfg.fork_from), run_dir, cfg)
-    elif resume:
-        arrays, meta = run_folder.load_checkpoint(ckpt_path)
-        written = datetime.fromtimestamp(ckpt_path.stat().st_mtime).astimezone().isoformat(timespec="seconds")
-        print(f"resuming {run_dir} at episode {meta.get('episode', '?')} of {cfg.episodes} (checkpoint of {written})",
-              file=sys.stderr)
+    opened = run_folder.open_run(cfg)
+    if opened.kind == "finished":
+        return opened.summary
+    if opened.note:
+        print(opened.note, file=sys.stderr)
 
     own_env = env is None
     if own_env:
         env = (env_factory or make_env)(cfg)
-    obs_shape = tuple(env.observation_space.shape)
     low, high = env.action_space.low, env.action_space.high
-    # The chase that holds (--env.mtcm-hold-s) flies its own schedule, and the learner judges
-    # stored steps over the longest hold it asks for.
-    hold = cfg.env.mtcm_hold_s is not None
-    schedule = run_schedule(cfg.mission, agent_cfg.curriculum, env.unwrapped.config if hold else None)
-    hold_kw = dict(hold_steps=schedule.levels[-1].hold_steps) if hold and agent_cfg.algorithm == "sac" else {}
-    learner = make_learner(
-        agent_cfg, obs_shape, int(np.prod(env.action_space.shape)), cfg.seed,
-        update_schedule=agent_cfg.sac.update_schedule, learning_starts=agent_cfg.sac.learning_starts,
-        mission=cfg.mission, success_ends=cfg.env.mtcm_success_ends, cone_reward=cfg.env.mtcm_cone_reward, **hold_kw,
-    )
-    if agent_cfg.stepwise_curriculum:
-        curriculum = StepwiseCurriculum(schedule, agent_cfg.success_score)
-    else:
-        curriculum = StepwiseCurriculum.fixed_goal(schedule, agent_cfg.success_score)
-    start = 0
-    wall_before = 0.0
-    recent: deque[int] = deque(maxlen=100)
-    if resume:
-        try:
-            learner.restore(arrays, meta["learner"])
-            curriculum.load_state_dict(meta["curriculum"])
-            start = int(meta["episode"])
-            wall_before = float(meta["wall_time_s"])
-            recent.extend(meta["recent_success"])
-        except Exception as e:  # a checkpoint of another layout or a damaged one
-            if forking:
-                raise CheckpointError(
-                    f"the checkpoint of {cfg.fork_from} does not fit this command's settings ({type(e).__name__}: {e}); "
-                    "a fork may change how the learner trains, not the shapes of its networks and buffers. "
-                    "Nothing was written."
-                ) from e
-            raise CheckpointError(
-                f"checkpoint {ckpt_path} does not fit this run ({type(e).__name__}: {e}). Nothing was deleted; "
-                "move the file away to restart the run from its beginning, or use another --out."
-            ) from e
-        if forking:  # (write_fork copies the source's episodes.csv already cut at the checkpoint)
-            record = run_folder.write_fork(Path(cfg.fork_from), run_dir, cfg, arrays, meta)
-            changed = ", ".join(f"{k} {a!r} -> {b!r}" for k, (a, b) in record["changed"].items()) or "nothing"
-            print(f"forked {cfg.fork_from} at episode {start} into {run_dir}; changed: {changed}", file=sys.stderr)
-        else:
-            run_folder.truncate_episodes(run_dir, start)
-    else:
-        run_folder.check_fresh(run_dir)  # a run's files without a checkpoint: nothing is wiped unasked
-        run_dir.mkdir(parents=True, exist_ok=True)
-        run_folder.write_config(run_dir, cfg)
-        run_folder.start_episodes(run_dir)
-    (run_dir / run_folder.TRAJECTORIES_DIR).mkdir(exist_ok=True)
+    learner, curriculum = _build(cfg, env)
+    start, wall_before, recent_success = run_folder.restore_run(opened, learner, curriculum)
+    note = run_folder.commit_start(opened, cfg)
+    if note:
+        print(note, file=sys.stderr)
+    recent: deque[int] = deque(recent_success, maxlen=100)
     tracker = CompetenceTracker(competence)
-    if resume:  # the episodes so far, as the log holds them (cut at the checkpoint)
-        done_so_far = run_folder.read_episodes(run_dir)
-        for success, final in zip(done_so_far["is_success"], done_so_far["final_goal"]):
+    so_far = run_folder.read_episodes(run_dir) if opened.resumes else None  # cut at the checkpoint
+    if so_far is not None:
+        for success, final in zip(so_far["is_success"], so_far["final_goal"]):
             tracker.update(bool(success), bool(final))
     t0 = time.perf_counter()
 
     def wall() -> float:
         return wall_before + time.perf_counter() - t0
 
-    def checkpoint(n_done: int) -> None:
-        l_arrays, l_meta = learner.checkpoint()
-        run_folder.save_checkpoint(
-            ckpt_path,
-            l_arrays,
-            {
-                "episode": n_done,
-                "wall_time_s": wall(),
-                "curriculum": curriculum.state_dict(),
-                "learner": l_meta,
-                "recent_success": list(recent),
-            },
-        )
-
     # purge_step drops events logged after the checkpoint by the interrupted part.
     writer = SummaryWriter(str(run_dir / run_folder.TB_DIR), purge_step=start)
     log = run_folder.EpisodeLog(run_dir)
     progress, task = _progress(cfg.progress, cfg.episodes, start, success_score=agent_cfg.success_score,
                                curriculum=agent_cfg.stepwise_curriculum, wall_before=wall_before)
-    if resume and start > 0:  # a resumed bar shows where the run stands, not nan and 0 %
-        last = run_folder.read_episodes(run_dir).iloc[-1]
-        progress.update(task, score=float(last["score"]), rate=float(np.mean(recent)) if recent else 0.0,
+    if so_far is not None and start > 0:  # a resumed bar shows where the run stands, not nan and 0 %
+        progress.update(task, score=float(so_far.iloc[-1]["score"]), rate=float(np.mean(recent)) if recent else 0.0,
                         level=curriculum.level, competent=_competence_field(tracker))
     n_this_call = 0
     stopped = False
@@ -345,7 +272,8 @@ def _train(cfg: TrainConfig, *, env, env_factory, stop_after: int | None, handle
                     policy_check = _check_policy(env, learner, curriculum, cfg, ep, low, high)
                     competent_stop = policy_check["passed"]
                 if done % cfg.checkpoint_every == 0 or done == cfg.episodes or interrupted or competent_stop:
-                    checkpoint(done)
+                    run_folder.write_run_checkpoint(run_dir, learner, curriculum, episode=done, wall_time_s=wall(),
+                                                    recent_success=list(recent))
                     last_checkpoint = done
                 if competent_stop:
                     break
@@ -367,12 +295,37 @@ def _train(cfg: TrainConfig, *, env, env_factory, stop_after: int | None, handle
 
     if stopped:
         return {"finished": False, "episodes_done": start + n_this_call, "run_dir": str(run_dir)}
-    average = getattr(learner, "average_actor_params", None)
-    if average is None:
-        run_folder.write_policy(run_dir, learner.actor_params)
-    else:  # the final policy is the average; the last actor is kept beside it
-        run_folder.write_policy(run_dir, average, last_actor_params=learner.actor_params)
-    summary = summarize(run_folder.read_episodes(run_dir), agent_cfg.success_score)
+    summary = _summary(cfg, learner, curriculum, wall(), competence, policy_check if competent_stop else None)
+    run_folder.finalize(run_dir, learner, summary)
+    return summary
+
+
+def _build(cfg: TrainConfig, env) -> tuple[Any, StepwiseCurriculum]:
+    """The learner and the curriculum of a run of ``cfg`` on ``env``, before any restore."""
+    agent_cfg = cfg.agent
+    # The chase that holds (--env.mtcm-hold-s) flies its own schedule, and the learner judges
+    # stored steps over the longest hold it asks for.
+    hold = cfg.env.mtcm_hold_s is not None
+    schedule = run_schedule(cfg.mission, agent_cfg.curriculum, env.unwrapped.config if hold else None)
+    hold_kw = dict(hold_steps=schedule.levels[-1].hold_steps) if hold and agent_cfg.algorithm == "sac" else {}
+    learner = make_learner(
+        agent_cfg, tuple(env.observation_space.shape), int(np.prod(env.action_space.shape)), cfg.seed,
+        update_schedule=agent_cfg.sac.update_schedule, learning_starts=agent_cfg.sac.learning_starts,
+        mission=cfg.mission, success_ends=cfg.env.mtcm_success_ends, cone_reward=cfg.env.mtcm_cone_reward, **hold_kw,
+    )
+    if agent_cfg.stepwise_curriculum:
+        curriculum = StepwiseCurriculum(schedule, agent_cfg.success_score)
+    else:
+        curriculum = StepwiseCurriculum.fixed_goal(schedule, agent_cfg.success_score)
+    return learner, curriculum
+
+
+def _summary(cfg: TrainConfig, learner, curriculum: StepwiseCurriculum, wall_time_s: float,
+             competence: CompetenceRule, policy_check: dict[str, Any] | None) -> dict[str, Any]:
+    """summary.json of a run whose episodes are done (``policy_check``: the passed check of a run
+    stopped once competent)."""
+    episodes = run_folder.read_episodes(cfg.out)
+    summary = summarize(episodes, cfg.agent.success_score)
     summary.update(
         {
             "finished": True,
@@ -382,14 +335,13 @@ def _train(cfg: TrainConfig, *, env, env_factory, stop_after: int | None, handle
             "final_level": curriculum.level,
             "env_steps": learner.env_steps,
             "updates": learner.n_updates,
-            "wall_time_s": wall(),
-            "env_steps_per_s": learner.env_steps / max(wall(), 1e-9),
-            "competence": _competence_summary(run_folder.read_episodes(run_dir), competence),
+            "wall_time_s": wall_time_s,
+            "env_steps_per_s": learner.env_steps / max(wall_time_s, 1e-9),
+            "competence": _competence_summary(episodes, competence),
         }
     )
-    if competent_stop:
+    if policy_check is not None:
         summary.update(stopped="competent", policy_check=policy_check)
-    run_folder.write_summary(run_dir, summary)
     return summary
 
 
