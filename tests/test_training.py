@@ -144,11 +144,11 @@ def test_a_run_logged_before_a_column_was_added_resumes_with_it(tmp_path):
 
 
 class _InterruptAt(ToyReachEnv):
-    """Sends itself SIGINT at the first step of episode ``n``, as Ctrl-C would."""
+    """Sends itself SIGINT at the first step of episode ``n``, as Ctrl-C would (or ``signum``)."""
 
-    def __init__(self, n: int) -> None:
+    def __init__(self, n: int, signum: int = signal.SIGINT) -> None:
         super().__init__(start_distance=2.5, step_size=0.3, arena=4.0, max_steps=12)
-        self.n, self.resets = n, 0
+        self.n, self.resets, self.signum = n, 0, signum
 
     def reset(self, **kw):
         self.resets += 1
@@ -156,7 +156,7 @@ class _InterruptAt(ToyReachEnv):
 
     def step(self, action):
         if self.resets == self.n + 1 and self._t == 0:  # episodes 0 .. n have been reset
-            os.kill(os.getpid(), signal.SIGINT)
+            os.kill(os.getpid(), self.signum)
         return super().step(action)
 
 
@@ -168,6 +168,27 @@ def test_ctrl_c_writes_a_checkpoint_and_the_run_resumes(tmp_path):
     assert summary == {"finished": False, "episodes_done": 6, "run_dir": str(part.out)}
     assert signal.getsignal(signal.SIGINT) is signal.default_int_handler  # the run's handler is gone
     assert (part.out / "checkpoints" / "latest.npz").exists()
+    train(part, env=toy())
+    assert rows(part.out) == rows(full.out)
+
+
+def test_sigterm_writes_a_checkpoint_and_the_run_resumes(tmp_path):
+    full = cfg_for(tmp_path, "full", episodes=8)
+    train(full, env=toy())
+    part = cfg_for(tmp_path, "part", episodes=8)
+
+    def reached_the_caller(signum, frame):  # (SIGTERM's default would end pytest itself)
+        raise AssertionError("SIGTERM reached the caller's handler: the run did not handle it")
+
+    caller = signal.signal(signal.SIGTERM, reached_the_caller)
+    try:
+        summary = train(part, env=_InterruptAt(5, signal.SIGTERM), handle_interrupt=True)
+        assert signal.getsignal(signal.SIGTERM) is reached_the_caller  # the run's handlers are gone
+        assert signal.getsignal(signal.SIGINT) is signal.default_int_handler
+    finally:
+        signal.signal(signal.SIGTERM, caller)
+    assert summary == {"finished": False, "episodes_done": 6, "run_dir": str(part.out)}
+    assert run_folder.checkpoint_episode(part.out) == 6
     train(part, env=toy())
     assert rows(part.out) == rows(full.out)
 

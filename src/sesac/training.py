@@ -16,9 +16,10 @@ it are the same, bit for bit, as those of an uninterrupted run, because
 the command's configuration is an error naming the fields; so is an unreadable checkpoint, and a
 checkpoint without a readable ``config.yaml`` or without ``episodes.csv`` (nothing is deleted).
 The one setting that may change is ``episodes``, upward: the run, finished or not, goes on from
-its last checkpoint (a finished run's is at its last episode) to the new count. Ctrl-C finishes
-the episode in progress, writes a checkpoint and exits (a second Ctrl-C aborts at once); that is
-the command line's (``handle_interrupt``), the library leaves SIGINT to its caller.
+its last checkpoint (a finished run's is at its last episode) to the new count. Ctrl-C (or
+SIGTERM, a scheduler's or ``kill``'s stop) finishes the episode in progress, writes a checkpoint
+and exits (a second signal aborts at once); that is the command line's (``handle_interrupt``),
+the library leaves SIGINT and SIGTERM to its caller.
 
 One writer per folder: the run holds ``RUN/.lock`` throughout (:mod:`sesac.run_lock`). A folder
 with a run's files but no checkpoint is refused; ``sesac train --restart`` moves them to
@@ -77,35 +78,41 @@ def _criterion_columns(criterion) -> dict[str, float | None]:
 
 # ---- the run ------------------------------------------------------------------------------------
 class _StopFlag:
-    """SIGINT sets a flag the loop reads at each episode's end; a second SIGINT aborts.
+    """SIGINT (Ctrl-C) or SIGTERM sets a flag the loop reads at each episode's end; a second one aborts.
 
     Installed only where asked (``enabled``: the command line and the grid's workers) and only in
-    the main thread; the previous handler is back once the run ends, however it ends. A library
-    call (the tests) leaves SIGINT alone, so that Ctrl-C stops the caller at once."""
+    the main thread; the previous handlers are back once the run ends, however it ends. A library
+    call (the tests) leaves both signals alone, so that Ctrl-C stops the caller at once."""
+
+    SIGNALS = (signal.SIGINT, signal.SIGTERM)
 
     def __init__(self, enabled: bool = True) -> None:
         self.enabled = enabled
         self.requested = False
-        self._installed = False
-        self._previous = None
+        self._previous: dict[int, Any] = {}
 
     def _handler(self, signum, frame) -> None:
         if self.requested:
             raise KeyboardInterrupt
         self.requested = True
-        print("\ninterrupted: finishing this episode, then writing a checkpoint (Ctrl-C again to abort)", file=sys.stderr)
+        if signum == signal.SIGINT:
+            print("\ninterrupted: finishing this episode, then writing a checkpoint (Ctrl-C again to abort)",
+                  file=sys.stderr)
+        else:
+            print("\nterminated (SIGTERM): finishing this episode, then writing a checkpoint (a second signal aborts)",
+                  file=sys.stderr)
 
     def __enter__(self) -> "_StopFlag":
         if self.enabled and threading.current_thread() is threading.main_thread():
-            self._previous = signal.signal(signal.SIGINT, self._handler)
-            self._installed = True
+            for signum in self.SIGNALS:
+                self._previous[signum] = signal.signal(signum, self._handler)
         return self
 
     def __exit__(self, *exc) -> None:
-        if self._installed:
+        for signum, previous in self._previous.items():
             # None: a handler not set from Python; the default is the closest Python can restore.
-            signal.signal(signal.SIGINT, self._previous if self._previous is not None else signal.SIG_DFL)
-            self._installed = False
+            signal.signal(signum, previous if previous is not None else signal.SIG_DFL)
+        self._previous = {}
 
 
 def _progress(enabled: bool, total: int, completed: int, *, success_score: float, curriculum: bool,
@@ -164,8 +171,8 @@ def train(
     ``env`` or ``env_factory`` replace :func:`make_env` (tests use a toy environment).
     ``stop_after`` ends the call after that many episodes of this call, with a checkpoint, as a
     Ctrl-C would (tests use it to interrupt a run); the summary then has ``finished: False``.
-    ``handle_interrupt``: Ctrl-C (SIGINT) finishes the episode and writes a checkpoint, as
-    ``sesac train`` does; the library leaves SIGINT to its caller unless asked.
+    ``handle_interrupt``: Ctrl-C (SIGINT) or SIGTERM finishes the episode and writes a checkpoint,
+    as ``sesac train`` does; the library leaves both signals to its caller unless asked.
     ``restart``: move the folder's earlier run files to ``RUN/replaced-<UTC time>/`` and start
     over (without it, a folder with a run's files but no checkpoint is a
     :class:`~sesac.run_folder.RunFolderError`: nothing is deleted unasked).
@@ -476,7 +483,7 @@ def _train_config(args: TrainConfig) -> TrainConfig:
 def train_cli(cfg: TrainConfig) -> int:
     """``sesac train``: run :func:`train`, print where the results are; the exit code.
 
-    Ctrl-C is handled here (the episode finishes and a checkpoint is written); ``--restart``
+    Ctrl-C and SIGTERM are handled here (the episode finishes and a checkpoint is written); ``--restart``
     (:class:`TrainArgs`) starts the run over."""
     restart = bool(getattr(cfg, "restart", False))
     stop_when = str(getattr(cfg, "stop_when", "episodes"))
@@ -495,7 +502,7 @@ def train_cli(cfg: TrainConfig) -> int:
     except RunWriteError as e:
         print(f"sesac train: error: {e}", file=sys.stderr)
         return 4
-    except KeyboardInterrupt:  # the second Ctrl-C: the episode in progress is lost, not the checkpoint
+    except KeyboardInterrupt:  # the second Ctrl-C or SIGTERM: the episode in progress is lost, not the checkpoint
         print("\nsesac train: aborted; the last checkpoint is intact: run the same command to resume", file=sys.stderr)
         return 130
     if not summary.get("finished", False):

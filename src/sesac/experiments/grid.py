@@ -240,7 +240,7 @@ def train_run(spec: RunSpec) -> None:
 
     cfg = TrainConfig.of(spec.mission, spec.method, dict(spec.changes), episodes=spec.episodes, seed=spec.seed,
                          out=spec.run_dir, progress=False)
-    # A worker is a command line's run: Ctrl-C (the terminal's, or Ray's cancel) checkpoints it.
+    # A worker is a command line's run: Ctrl-C (the terminal's, or Ray's cancel) or SIGTERM checkpoints it.
     train(cfg, handle_interrupt=True)
 
 
