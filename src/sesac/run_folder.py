@@ -23,6 +23,12 @@ docs/INTERFACES.md describes each file. ``sesac train`` writes the folder, ``ses
 the one reader of ``config.yaml``. It reads the layouts of earlier versions too
 (:func:`upgrade_config`), so that committed runs stay readable and resumable.
 
+A training run's start and end in its folder are here too: :func:`open_run` says what the folder
+holds (a :class:`RunStart`: finished, fresh, a checkpoint to resume, a run to fork from),
+:func:`restore_run` restores the learner and the curriculum from it, :func:`commit_start` writes
+the run's start once both are built, :func:`write_run_checkpoint` writes each checkpoint and
+:func:`finalize` the final policy and ``summary.json``.
+
 ``config.yaml`` does not record the folder's own path: the folder is wherever it lies.
 Checkpoints are ``.npz`` files (arrays; parameters as msgpack bytes in flax's format; plain values as
 JSON bytes), written to a temporary file and moved into place with ``os.replace``. Nothing read from
