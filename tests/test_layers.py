@@ -20,7 +20,7 @@ LAYERS: tuple[tuple[str, ...], ...] = (
     ("sesac.checks", "sesac.config", "sesac.presets", "sesac.train_config", "sesac.options"),  # --aircraft reads JSBSim
     ("sesac.agents", "sesac.pilots"),
     ("sesac.curriculum", "sesac.metrics", "sesac.rollout", "sesac.run_folder", "sesac.run_lock", "sesac.suites",
-     "sesac.hold_report"),
+     "sesac.hold_report", "sesac.prior_data"),
     ("sesac.training", "sesac.evaluation", "sesac.fly", "sesac.pretrained"),
     ("sesac.bench", "sesac.bench_competence", "sesac.bench_learner", "sesac.experiments"),
     ("sesac.cli",),

@@ -156,6 +156,11 @@ class SACConfig:
     """Gradient steps: after each episode as many as its steps (Algorithm 1), or one per step."""
     learning_starts: int = 1000
     """Environment steps before the first gradient step (about five PAM episodes)."""
+    prior_episodes: int = 0
+    """Episodes the scripted pilot flies under the final goal before the first of the run, stored
+    as the learner's own (its successes in the positive buffer, whose 3:1 share mixes them in, as
+    RLPD mixes prior data; sesac.prior_data). Their steps count in the run's env steps and
+    learning start. 0: none (the paper)."""
 
     def __post_init__(self) -> None:
         o = "--agent.sac."
@@ -182,6 +187,7 @@ class SACConfig:
             # alpha is kept as log(alpha): the cool-down value must be positive.
             ("alpha-cool", _positive(self.alpha_cool), "a positive number"),
             ("learning-starts", self.learning_starts >= 0, "at least 0"),
+            ("prior-episodes", self.prior_episodes >= 0, "at least 0 (0: no prior flights)"),
         ):
             _check(o + name, getattr(self, name.replace("-", "_")), ok, allowed)
 

@@ -251,10 +251,13 @@ class PursuitPilot:
         return speed
 
 
-def make_pilot(mission: str | Mission, policy: str, seed: int = 0, hold: bool = False):
-    """A pilot by name: ``random`` or ``scripted`` (``hold``: the scripted one trails for MTCM's hold mode)."""
+def make_pilot(mission: str | Mission, policy: str, seed: int = 0, hold: bool = False, *, angle_encoding: str = "raw",
+               distance_encoding: str = "linear"):
+    """A pilot by name: ``random`` or ``scripted`` (``hold``: the scripted one trails for MTCM's
+    hold mode; it reads observations of the environment's ``angle_encoding`` and ``distance_encoding``)."""
     if policy == "random":
         return RandomPilot(np.random.default_rng(seed))
     if policy == "scripted":
-        return PursuitPilot(mission, hold=HoldTrail() if hold else None)
+        return PursuitPilot(mission, hold=HoldTrail() if hold else None, angle_encoding=angle_encoding,
+                            distance_encoding=distance_encoding)
     raise ValueError(f"unknown policy {policy!r}; choose random or scripted")

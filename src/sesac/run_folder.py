@@ -480,6 +480,13 @@ def read_fork_source(source: Path, run_dir: Path, cfg: TrainConfig) -> tuple[dic
         raise ConfigMismatchError(
             f"cannot fork {source}, a {saved.get('mission')} run, into a {cfg.mission} run; nothing was written"
         )
+    flown, asked = saved["agent"]["sac"]["prior_episodes"], cfg.agent.sac.prior_episodes
+    if flown != asked:  # the prior flights are flown once, before a run's first episode: a fork flies none
+        raise ConfigMismatchError(
+            f"cannot fork {source} with --agent.sac.prior-episodes {asked}: its buffers hold the {flown} prior "
+            f"flights it began with, and a fork flies none; fork with --agent.sac.prior-episodes {flown}, "
+            "or start a new run. Nothing was written"
+        )
     arrays, meta = load_checkpoint(source / CHECKPOINT_FILE)
     episode = int(meta["episode"])
     if cfg.episodes <= episode:
@@ -966,22 +973,22 @@ def commit_start(start: RunStart, cfg: TrainConfig) -> str | None:
 
 
 def write_run_checkpoint(run_dir: Path, learner, curriculum, *, episode: int, wall_time_s: float,
-                         recent_success: list[int]) -> None:
+                         recent_success: list[int], prior: dict[str, Any] | None = None) -> None:
     """Write the run's checkpoint at an episode boundary: the learner's state (parameters, optimizer
     states, buffers, RNG), the curriculum's, and the episodes, wall time and recent score successes
-    the run goes on from (:func:`restore_run` reads them back)."""
+    the run goes on from (:func:`restore_run` reads them back); ``prior``, the figures of the run's
+    prior flights (sesac.prior_data), only where it flew them (a resumed run reads them from here)."""
     arrays, learner_meta = learner.checkpoint()
-    save_checkpoint(
-        Path(run_dir) / CHECKPOINT_FILE,
-        arrays,
-        {
-            "episode": episode,
-            "wall_time_s": wall_time_s,
-            "curriculum": curriculum.state_dict(),
-            "learner": learner_meta,
-            "recent_success": list(recent_success),
-        },
-    )
+    meta = {
+        "episode": episode,
+        "wall_time_s": wall_time_s,
+        "curriculum": curriculum.state_dict(),
+        "learner": learner_meta,
+        "recent_success": list(recent_success),
+    }
+    if prior is not None:
+        meta["prior"] = dict(prior)
+    save_checkpoint(Path(run_dir) / CHECKPOINT_FILE, arrays, meta)
 
 
 def finalize(run_dir: Path, learner, summary: dict[str, Any]) -> None:

@@ -21,6 +21,11 @@ SIGTERM, a scheduler's or ``kill``'s stop) finishes the episode in progress, wri
 and exits (a second signal aborts at once); that is the command line's (``handle_interrupt``),
 the library leaves SIGINT and SIGTERM to its caller.
 
+Prior data (``--agent.sac.prior-episodes K``, :mod:`sesac.prior_data`): a fresh run's learner
+stores K flights of the scripted pilot before its first episode; the checkpoint keeps their
+figures, and a resumed or forked run goes on from the buffers that hold them without flying them
+again (a fork may not change K).
+
 One writer per folder: the run holds ``RUN/.lock`` throughout (:mod:`sesac.run_lock`). A folder
 with a run's files but no checkpoint is refused; ``sesac train --restart`` moves them to
 ``RUN/replaced-<UTC time>/`` and starts over.
@@ -47,6 +52,7 @@ from sesac.agents.networks import to_env_action
 from sesac.agents.reward_scale import RewardScale
 from sesac.curriculum import StepwiseCurriculum, run_schedule
 from sesac.metrics import summarize
+from sesac.prior_data import fly_prior
 from sesac.rollout import episode_seed, make_env, rollout
 from sesac.run_folder import CheckpointError, ConfigMismatchError, EpisodesError, RunFolderError
 from sesac.run_lock import RunLock, RunLockedError
@@ -227,6 +233,7 @@ def _train(cfg: TrainConfig, *, env, env_factory, stop_after: int | None, handle
     low, high = env.action_space.low, env.action_space.high
     learner, curriculum = _build(cfg, env)
     start, wall_before, recent_success = run_folder.restore_run(opened, learner, curriculum)
+    prior = opened.meta.get("prior")  # the prior flights' figures (--agent.sac.prior-episodes), flown once
     note = run_folder.commit_start(opened, cfg)
     if note:
         print(note, file=sys.stderr)
@@ -259,8 +266,15 @@ def _train(cfg: TrainConfig, *, env, env_factory, stop_after: int | None, handle
         kept = f"the last checkpoint ({last_checkpoint} episodes) is intact" if last_checkpoint else "no checkpoint yet"
         return f"stopped at episode {ep}; {kept}"
 
+    ep = start  # (where an error stops the run, should it stop in the prior flights)
     try:
         with _StopFlag(handle_interrupt) as stop, progress:
+            if agent_cfg.sac.prior_episodes > 0 and not opened.resumes:
+                final = curriculum.schedule.levels[curriculum.schedule.final_level]
+                prior = fly_prior(env, learner, cfg, final)
+                print(f"prior data: {prior['prior_episodes']} scripted flights under the final goal, "
+                      f"{prior['prior_env_steps']} env steps, {prior['prior_successes']} into the positive buffer",
+                      file=sys.stderr)
             for ep in range(start, cfg.episodes):
                 row = _run_episode(env, learner, curriculum, cfg, ep, low, high)
                 row["wall_time_s"] = wall()
@@ -280,7 +294,7 @@ def _train(cfg: TrainConfig, *, env, env_factory, stop_after: int | None, handle
                     competent_stop = policy_check["passed"]
                 if done % cfg.checkpoint_every == 0 or done == cfg.episodes or interrupted or competent_stop:
                     run_folder.write_run_checkpoint(run_dir, learner, curriculum, episode=done, wall_time_s=wall(),
-                                                    recent_success=list(recent))
+                                                    recent_success=list(recent), prior=prior)
                     last_checkpoint = done
                 if competent_stop:
                     break
@@ -302,7 +316,7 @@ def _train(cfg: TrainConfig, *, env, env_factory, stop_after: int | None, handle
 
     if stopped:
         return {"finished": False, "episodes_done": start + n_this_call, "run_dir": str(run_dir)}
-    summary = _summary(cfg, learner, curriculum, wall(), competence, policy_check if competent_stop else None)
+    summary = _summary(cfg, learner, curriculum, wall(), competence, policy_check if competent_stop else None, prior)
     run_folder.finalize(run_dir, learner, summary)
     return summary
 
@@ -328,9 +342,10 @@ def _build(cfg: TrainConfig, env) -> tuple[Any, StepwiseCurriculum]:
 
 
 def _summary(cfg: TrainConfig, learner, curriculum: StepwiseCurriculum, wall_time_s: float,
-             competence: CompetenceRule, policy_check: dict[str, Any] | None) -> dict[str, Any]:
+             competence: CompetenceRule, policy_check: dict[str, Any] | None,
+             prior: dict[str, Any] | None = None) -> dict[str, Any]:
     """summary.json of a run whose episodes are done (``policy_check``: the passed check of a run
-    stopped once competent)."""
+    stopped once competent; ``prior``: the figures of its prior flights, sesac.prior_data)."""
     episodes = run_folder.read_episodes(cfg.out)
     summary = summarize(episodes, cfg.agent.success_score)
     summary.update(
@@ -349,6 +364,8 @@ def _summary(cfg: TrainConfig, learner, curriculum: StepwiseCurriculum, wall_tim
     )
     if policy_check is not None:
         summary.update(stopped="competent", policy_check=policy_check)
+    if prior is not None:
+        summary.update(prior)
     return summary
 
 

@@ -387,3 +387,12 @@ def to_env_action(unit_action: np.ndarray, low: np.ndarray, high: np.ndarray) ->
     high = np.asarray(high, np.float32)
     a = low + (np.asarray(unit_action, np.float32) + 1.0) * 0.5 * (high - low)
     return np.clip(a, low, high).astype(np.float32)
+
+
+def from_env_action(env_action: np.ndarray, low: np.ndarray, high: np.ndarray) -> np.ndarray:
+    """The inverse of :func:`to_env_action`: an action of the Box [low, high] in the learner's unit
+    box [-1, 1] (float32, clipped against rounding), as a learner stores another pilot's action."""
+    low = np.asarray(low, np.float32)
+    high = np.asarray(high, np.float32)
+    u = (np.asarray(env_action, np.float32) - low) / (0.5 * (high - low)) - 1.0
+    return np.clip(u, -1.0, 1.0).astype(np.float32)

@@ -436,18 +436,29 @@ class SACLearner:
         ``reward``: in the learner's scale (the training loop applies ``AgentConfig.reward_scale``
         and ``shaping_scale``). ``relabel``: the step's ``info["relabel"]`` record, which a
         relabeling learner needs."""
+        self.store(action, reward, terminated, truncated, next_obs, relabel)
+        if self.update_schedule == "step":
+            self.train(self.cfg.sac.updates_per_step)
+
+    def store(self, action: np.ndarray, reward: float, terminated: bool, truncated: bool, next_obs: np.ndarray,
+              relabel=None) -> None:
+        """Store one step and count it as :meth:`observe` does, without a gradient step (the prior
+        flights of sesac.prior_data go through here)."""
         self.replay.add(action, reward, terminated, next_obs[-1], relabel if self.relabeler is not None else None)
         if self.positive is not None:
             self.episode.add(action, reward, terminated, next_obs[-1], relabel)
         self.env_steps += 1
-        if self.update_schedule == "step":
-            self.train(self.cfg.sac.updates_per_step)
 
-    def end_episode(self, score: float, n_steps: int) -> dict[str, float]:
-        """Lines 15-29: positive buffer and cool-down, then the gradient steps; mean metrics."""
+    def close_episode(self, score: float) -> None:
+        """End the stored episode as :meth:`end_episode` does, its steps into the positive buffer if
+        its score reaches R_s, without the cool-down or learning."""
         self.replay.end_episode()
         if self.positive is not None and score >= self.cfg.success_score:
             self.episode.flush_to(self.positive)
+
+    def end_episode(self, score: float, n_steps: int) -> dict[str, float]:
+        """Lines 15-29: positive buffer and cool-down, then the gradient steps; mean metrics."""
+        self.close_episode(score)
         counts = self.final_goal or self.cfg.sac.cool_down_counts == "every-level"
         if counts and self.cool_down.on_episode_end(score):
             self.state = self.state._replace(log_alpha=jnp.asarray(math.log(self.cool_down.alpha_cool), jnp.float32))
