@@ -16,6 +16,7 @@ import sesac.training as training
 from sesac.agents.buffers import gather_transitions
 from sesac.agents.networks import from_env_action, to_env_action
 from sesac.agents.reward_scale import RewardScale
+from sesac.curriculum import run_schedule
 from sesac.envs.base import ACTION_HIGH, ACTION_LOW
 from sesac.rollout import make_env
 from sesac.run_folder import ConfigMismatchError, load_checkpoint, read_episodes
@@ -123,7 +124,7 @@ def runs(tmp_path_factory):
     calls = []
     with pytest.MonkeyPatch.context() as mp:
         real = training.fly_prior
-        mp.setattr(training, "fly_prior", lambda *a, **k: calls.append(a[2].out) or real(*a, **k))
+        mp.setattr(training, "fly_prior", lambda *a, **k: calls.append((a[2].out, a[3])) or real(*a, **k))
         first = train(cfg_of(root / "k2"), stop_after=1)
         after_first = len(calls)
         meta_first = load_checkpoint(root / "k2" / "checkpoints" / "latest.npz")[1]
@@ -148,22 +149,28 @@ def test_prior_steps_count_in_the_buffers_and_the_env_steps(runs):
     assert runs["meta_first"]["learner"]["env_steps"] == prior + steps[0]
 
 
-def test_prior_steps_count_in_the_learning_start(tmp_path):
-    # A learning start past the first episode's steps but within the prior flight's and its: the
-    # first episode's end trains (as many steps as the episode had), which without it would not.
+def test_prior_steps_count_in_the_learning_start_and_take_no_gradient_step(tmp_path, runs):
+    # A learning start past the first episode's steps (the K=0 run's, the same seed) but within
+    # the prior flight's: every step of the first episode trains once, the prior flight's none.
     cfg = TrainConfig.of("pam", "sesac-tuned", {"agent.sac.prior_episodes": 1, "agent.sac.learning_starts": 100,
+                                                "agent.sac.update_schedule": "step",
                                                 "agent.sac.updates_per_step": 1, "agent.sac.batch_size": 8},
                          episodes=1, seed=3, out=tmp_path / "run", progress=False)
     summary = train(cfg)
-    steps = int(read_episodes(cfg.out)["steps"].iloc[0])
-    assert steps < 100 < summary["prior_env_steps"] + steps
-    assert summary["updates"] == steps
+    assert read_episodes(runs["root"] / "k0")["steps"].iloc[0] < 100 < summary["prior_env_steps"]
+    assert summary["updates"] == int(read_episodes(cfg.out)["steps"].iloc[0])
 
 
 def test_a_resumed_run_does_not_fly_them_again(runs):
     root = runs["root"]
     assert runs["first"]["finished"] is False and runs["after_first"] == 1
-    assert runs["calls"] == [root / "k2"]  # the resume, and the K=0 run, flew none
+    assert [out for out, _ in runs["calls"]] == [root / "k2"]  # the resume, and the K=0 run, flew none
+
+
+def test_the_run_flies_them_under_its_final_goal(runs):
+    schedule = run_schedule("pam", cfg_of(runs["root"] / "k2").agent.curriculum)
+    (_, criterion), = runs["calls"]
+    assert criterion == schedule.levels[schedule.final_level] != schedule.levels[0]
     assert runs["summary"]["finished"] is True
 
 
@@ -199,3 +206,14 @@ def test_the_option_is_checked_and_sac_only():
         TrainConfig.of("pam", "sesac-tuned", {"agent.sac.prior_episodes": -1})
     with pytest.raises(ValueError, match="--agent.sac.prior-episodes must be used with a SAC-family method"):
         TrainConfig.of("pam", "ppo", {"agent.sac.prior_episodes": 2})
+
+
+def test_the_pilot_reads_the_observation_encodings_the_env_uses(tmp_path):
+    cfg = TrainConfig.of("pam", "sesac-tuned", {"agent.sac.prior_episodes": 1, "agent.sac.learning_starts": NO_LEARNING,
+                                                "env.angle_encoding": "sincos", "env.distance_encoding": "symlog"},
+                         seed=3, out=tmp_path / "run", progress=False)
+    env = make_env(cfg)
+    learner, curriculum = training._build(cfg, env)
+    figures = prior_data.fly_prior(env, learner, cfg, curriculum.schedule.levels[curriculum.schedule.final_level])
+    env.close()
+    assert figures["prior_successes"] == 1 and len(learner.positive) == figures["prior_env_steps"]
