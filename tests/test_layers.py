@@ -14,7 +14,7 @@ import sesac
 SRC = Path(sesac.__file__).parent
 
 LAYERS: tuple[tuple[str, ...], ...] = (
-    ("sesac.hooks", "sesac.missions", "sesac.threads", "sesac.viz"),
+    ("sesac.hooks", "sesac.missions", "sesac.provenance", "sesac.threads", "sesac.viz"),
     ("sesac.sim",),
     ("sesac", "sesac.envs"),  # importing the package registers the environments
     ("sesac.checks", "sesac.config", "sesac.presets", "sesac.train_config", "sesac.options"),  # --aircraft reads JSBSim

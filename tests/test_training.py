@@ -237,6 +237,9 @@ def test_cli_smoke_writes_every_file(tmp_path, monkeypatch, capsys):
     assert (out / "policy.msgpack").stat().st_size > 0
     summary = json.loads((out / "summary.json").read_text())
     assert summary["finished"] and summary["episodes"] == 11
+    # Where it ran: runs repeat bit for bit on one machine only (sesac.provenance).
+    assert summary["machine"]["cores"] >= 1 and "cpu_vector_flags" in summary["machine"]
+    assert summary["versions"]["jax"] and summary["versions"]["numpy"]
     assert main(args) == 0  # a finished run is not run again
 
 

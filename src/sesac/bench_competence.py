@@ -42,7 +42,6 @@ import dataclasses
 import datetime as dt
 import json
 import os
-import platform
 import statistics
 import subprocess
 import sys
@@ -55,6 +54,7 @@ from typing import Any, Callable
 import gymnasium as gym
 import numpy as np
 
+from sesac import provenance
 from sesac.checks import check_out_file, require
 from sesac.competence import CompetenceRule, CompetenceTracker, competent_episode
 from sesac.threads import THREAD_ENV
@@ -309,29 +309,13 @@ def read_ours(run_dir: Path, mission: str, max_env_steps: int, rule: CompetenceR
 
 # ---- the day's record ---------------------------------------------------------------------------
 def machine() -> dict[str, Any]:
-    """CPU model (/proc/cpuinfo), cores, platform."""
-    model = None
-    try:
-        for line in Path("/proc/cpuinfo").read_text().splitlines():
-            if line.lower().startswith("model name"):
-                model = line.split(":", 1)[1].strip()
-                break
-    except OSError:
-        pass
-    return {"cpu_model": model or platform.processor() or None, "cores": os.cpu_count(), "platform": platform.platform()}
+    """CPU model (/proc/cpuinfo) and vector flags, cores, platform (sesac.provenance)."""
+    return provenance.machine()
 
 
 def versions() -> dict[str, str | None]:
     """Python and the installed versions of :data:`VERSIONED` (None where not installed)."""
-    from importlib.metadata import PackageNotFoundError, version
-
-    found: dict[str, str | None] = {"python": platform.python_version()}
-    for dist in VERSIONED:
-        try:
-            found[dist] = version(dist)
-        except PackageNotFoundError:
-            found[dist] = None
-    return found
+    return provenance.versions(VERSIONED)
 
 
 def bare_env_speed(mission: str, steps: int = 2000, seed: int = 0) -> dict[str, Any]:

@@ -46,7 +46,7 @@ from typing import Any
 
 import numpy as np
 
-from sesac import run_folder
+from sesac import provenance, run_folder
 from sesac.agents import make_learner
 from sesac.agents.networks import to_env_action
 from sesac.agents.reward_scale import RewardScale
@@ -360,6 +360,8 @@ def _summary(cfg: TrainConfig, learner, curriculum: StepwiseCurriculum, wall_tim
             "wall_time_s": wall_time_s,
             "env_steps_per_s": learner.env_steps / max(wall_time_s, 1e-9),
             "competence": _competence_summary(episodes, competence),
+            "machine": provenance.machine(),
+            "versions": provenance.versions(),
         }
     )
     if policy_check is not None:
