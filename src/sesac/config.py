@@ -391,6 +391,18 @@ class EnvConfig:
     mtcm_hold_collision_km: float | None = None
     """With --env.mtcm-hold-s: a closest approach under this range [km] is the failure collision.
     None: 0.15."""
+    mtcm_hold_target_altitude_ft: float | None = None
+    """With --env.mtcm-hold-s: the target's altitude [ft MSL] in every start, nominal, randomized
+    and maneuvers, and in sesac evaluate's suites (not the paper; at least the floor plus the final
+    cone's depth below the target, 1966 ft). None: 500."""
+    mtcm_cone_min_km: float | None = None
+    """MTCM's cone reward pays its +100 only at a range of at least this [km]; the success still
+    counts every cone step (a variant against the pass through the target, issue 37; with
+    --env.mtcm-cone-reward every, without --env.mtcm-hold-s; MTCM only). None: no bound."""
+    failure_reward: float | None = None
+    """The learner's reward of a failure (ground, overshoot, collision, divergence) in place of
+    the paper's -100 (not the paper; both missions). The score, R_s, the curriculum and
+    episodes.csv keep the paper's -100 (sesac.agents.reward_scale). None: -100."""
 
     def __post_init__(self) -> None:
         check_rates(self.agent_hz, self.sim_hz, "--env.")
@@ -407,10 +419,23 @@ class EnvConfig:
                "a positive number of seconds")
         _check("--env.mtcm-cone-reward", self.mtcm_cone_reward, self.mtcm_success_ends or self.mtcm_cone_reward == "every",
                "every with --env.no-mtcm-success-ends (a streak that never ends has no success to keep)")
+        x = self.mtcm_hold_target_altitude_ft
+        _check("--env.mtcm-hold-target-altitude-ft", x, x is None or self.mtcm_hold_s is not None, "used with --env.mtcm-hold-s")
+        _check("--env.mtcm-hold-target-altitude-ft", x, x is None or finite(x), "a finite number of feet")
+        d = self.mtcm_cone_min_km
+        _check("--env.mtcm-cone-min-km", d, d is None or _positive(d), "a positive number of km")
+        _check("--env.mtcm-cone-min-km", d, d is None or self.mtcm_hold_s is None,
+               "None with --env.mtcm-hold-s (the hold mode has no cone term: its band's near edge bounds D)")
+        _check("--env.mtcm-cone-min-km", d, d is None or self.mtcm_cone_reward == "every",
+               "None with --env.mtcm-cone-reward streak (a broken streak takes back +100 a step, paid or not)")
+        r = self.failure_reward
+        _check("--env.failure-reward", r, r is None or (r < 0.0 and finite(r)),
+               "a finite negative number (a failure that pays is no failure)")
 
     def settings(self, mission: str) -> dict[str, object]:
         """The settings of ``mission``'s environment, as ``sesac.envs.make(mission, **settings)``
-        takes them (the other mission's readings left out)."""
+        takes them (the other mission's readings left out; ``failure_reward`` is the learner's,
+        not the environment's)."""
         settings: dict[str, object] = dict(agent_hz=self.agent_hz, sim_hz=self.sim_hz, aircraft=self.aircraft,
                                            starts=self.starts, wind=self.wind, angle_encoding=self.angle_encoding,
                                            distance_encoding=self.distance_encoding)
@@ -420,6 +445,10 @@ class EnvConfig:
             settings.update(aspect_angle=self.mtcm_aspect_angle, success_ends=self.mtcm_success_ends,
                             cone_reward=self.mtcm_cone_reward)
             settings.update(hold_settings(self.mtcm_hold_s, self.mtcm_hold_band_km, self.mtcm_hold_collision_km))
+            if self.mtcm_hold_target_altitude_ft is not None:
+                settings["target_altitude_ft"] = float(self.mtcm_hold_target_altitude_ft)
+            if self.mtcm_cone_min_km is not None:
+                settings["cone_min_km"] = float(self.mtcm_cone_min_km)
         if self.max_time_s is not None:
             settings["max_time_s"] = self.max_time_s
         return settings

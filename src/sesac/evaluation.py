@@ -279,6 +279,7 @@ def _evaluate_into(out_dir: Path, run_dir: Path, cfg, env, final, act, to_env, c
         "action_noise": action_noise,
         "actor": actor,
         **({"checkpoint_episode": checkpoint_ep} if actor == "checkpoint" else {}),
+        "target_altitude_ft": float(env.unwrapped.config.target_altitude_ft),
         "success_rate": float(np.mean(successes)),
         "successes": int(np.sum(successes)),
         "mean_score": float(scores_a.mean()),
@@ -331,12 +332,14 @@ def evaluate_suite(run_dir: str | Path, suite: str, episodes: int, out: str | Pa
     act, to_env, checkpoint_ep = policy_pilot(run_dir, env, actor_file=actor)
     out_dir = eval_dir(run_dir, out, suite, actor, episode=checkpoint_ep, fly_on_s=fly_on_s)
     hold = _hold_recorder(cfg)
+    # The run's target altitude (--env.mtcm-hold-target-altitude-ft) in every start of the suite.
+    target_altitude_ft = float(env.unwrapped.config.target_altitude_ft)
     with RunLock(out_dir, "evaluation folder"):  # from the first flight on: a second one is refused at once
-        outcomes = fly_suite(env, act, suite_episodes(cfg.mission, suite, episodes), final, to_env=to_env,
-                             fly_on_s=fly_on_s, on_reset=None if hold is None else hold.reset,
-                             on_step=None if hold is None else hold.step)
+        starts = suite_episodes(cfg.mission, suite, episodes, target_altitude_ft)
+        outcomes = fly_suite(env, act, starts, final, to_env=to_env, fly_on_s=fly_on_s,
+                             on_reset=None if hold is None else hold.reset, on_step=None if hold is None else hold.step)
         summary = {"run_dir": str(run_dir), "mission": cfg.mission, "method": cfg.method, "seed": cfg.seed,
-                   "trained_on": trained_on, "suite": suite,
+                   "trained_on": trained_on, "suite": suite, "target_altitude_ft": target_altitude_ft,
                    "actor": actor} | ({"checkpoint_episode": checkpoint_ep} if actor == "checkpoint" else {}) \
             | summarize_suite(outcomes, fly_on_s)
         extra = {}

@@ -54,7 +54,7 @@ def fly_prior(env, learner, cfg, criterion) -> dict[str, Any]:
     low, high = env.action_space.low, env.action_space.high
     pilot = make_pilot(cfg.mission, "scripted", hold=cfg.env.mtcm_hold_s is not None,
                        angle_encoding=cfg.env.angle_encoding, distance_encoding=cfg.env.distance_encoding)
-    to_learner = RewardScale(learner.cfg.reward_scale, learner.cfg.shaping_scale)
+    to_learner = RewardScale.of(learner.cfg, cfg.env.failure_reward)
 
     def store(action, reward, terminated, truncated, next_obs, info):
         learner.store(action, to_learner.of_step(float(reward), info), bool(terminated), bool(truncated), next_obs,

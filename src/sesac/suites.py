@@ -63,8 +63,11 @@ class SuiteEpisode:
     start: Any
 
 
-def suite_episodes(mission: str | Mission, suite: str, episodes: int) -> list[SuiteEpisode]:
-    """The first ``episodes`` episodes of a suite; the same list on every call."""
+def suite_episodes(mission: str | Mission, suite: str, episodes: int,
+                   target_altitude_ft: float | None = None) -> list[SuiteEpisode]:
+    """The first ``episodes`` episodes of a suite; the same list on every call. ``target_altitude_ft``
+    puts the target at that altitude in every start (a hold run's ``--env.mtcm-hold-target-altitude-ft``;
+    None: the mission's 500 ft), every draw the same."""
     import sesac.envs
 
     if suite not in SUITES:
@@ -72,7 +75,8 @@ def suite_episodes(mission: str | Mission, suite: str, episodes: int) -> list[Su
     if episodes < 1:
         raise ValueError(f"a suite needs at least 1 episode, got {episodes!r}")
     starts, wind = _SUITE_DISTRIBUTIONS[suite]
-    config = sesac.envs.default_config(mission, starts=starts, wind=wind)
+    altitude = {} if target_altitude_ft is None else {"target_altitude_ft": float(target_altitude_ft)}
+    config = sesac.envs.default_config(mission, starts=starts, wind=wind, **altitude)
     nominal = config.nominal_start
     seeds_of = _PAIRED_WITH.get(suite, suite)
     out = []

@@ -8,6 +8,7 @@ more than one (the mission, the method and both sections).
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, fields
 from pathlib import Path
 from typing import Any
@@ -16,6 +17,7 @@ from sesac.checks import check_aircraft, check_out_dir, require
 from sesac.config import AgentConfig, EnvConfig, Mission, changed
 from sesac.envs.config import MtcmConfig
 from sesac.presets import DEFAULT_METHOD, METHODS, get_preset
+from sesac.sim.simulation import FT_TO_M
 
 _IDENTITY = ("algorithm", "positive_buffer", "cool_down_alpha", "stepwise_curriculum")
 """The parts of the learner that make the method: set by --method, not by an option."""
@@ -130,22 +132,49 @@ def check_sections(cfg: TrainConfig) -> None:
             "True with --mission pam (PAM's success always ends the episode)")
     require(cfg.mission == "mtcm" or env.mtcm_cone_reward == default.mtcm_cone_reward, "--env.mtcm-cone-reward",
             env.mtcm_cone_reward, "every with --mission pam (PAM has no cone)")
+    require(cfg.mission == "mtcm" or env.mtcm_hold_target_altitude_ft is None, "--env.mtcm-hold-target-altitude-ft",
+            env.mtcm_hold_target_altitude_ft, "None with --mission pam (PAM's target is its own, at 500 ft)")
     require(cfg.mission == "mtcm" or env.mtcm_hold_s is None, "--env.mtcm-hold-s", env.mtcm_hold_s,
             "None with --mission pam (PAM has no chase to hold)")
     require(cfg.mission == "mtcm" or env.starts != "maneuvers", "--env.starts", env.starts,
             "nominal or randomized with --mission pam (PAM's target does not move)")
+    require(cfg.mission == "mtcm" or env.mtcm_cone_min_km is None, "--env.mtcm-cone-min-km", env.mtcm_cone_min_km,
+            "None with --mission pam (PAM has no cone)")
+    if env.mtcm_cone_min_km is not None:
+        final = agent.curriculum.mtcm.final_distance_km
+        require(env.mtcm_cone_min_km < final, "--env.mtcm-cone-min-km", env.mtcm_cone_min_km,
+                f"below the curriculum's final distance, {final:g} km (--agent.curriculum.mtcm.final-distance-km): "
+                "else no step of the final cone pays")
     if env.mtcm_hold_s is not None:  # the schedule's final goal is the band's far edge (curriculum.hold_schedule)
         far = (env.mtcm_hold_band_km or MtcmConfig.hold_band_km)[1]
         final = agent.curriculum.mtcm.final_distance_km
         require(far == final, "--env.mtcm-hold-band-km", env.mtcm_hold_band_km,
                 f"a band whose far edge is the curriculum's final distance, {final:g} km "
                 "(--agent.curriculum.mtcm.final-distance-km)")
+        if env.mtcm_hold_target_altitude_ft is not None:
+            _check_target_altitude(env.mtcm_hold_target_altitude_ft, far, agent.curriculum.mtcm.final_angle_deg)
     if env.max_time_s is not None and not ppo:
         # An episode of T steps takes T + 1 buffer slots; a longer one would stop the run midway.
         slots = int(round(env.max_time_s * env.agent_hz)) + 1
         room = min(agent.sac.replay_capacity, agent.sac.positive_capacity)
         require(slots <= room, "--env.max-time-s", env.max_time_s,
                 f"at most {(room - 1) / env.agent_hz:g} s at {env.agent_hz} Hz (an episode must fit the {room}-slot buffers)")
+
+
+def lowest_target_altitude_km(far_km: float, angle_deg: float) -> float:
+    """The lowest altitude [km] of a hold-mode target (``--env.mtcm-hold-target-altitude-ft``): the
+    altitude floor plus the depth of the final cone below the level-flying target, far_km · sin(angle),
+    so that every hold step of the final goal lies above the floor (0.599 km, 1966 ft, at the
+    defaults: 0.1 + 2.4 sin 12°). Below it a hold at the band's far edge, inside the cone, can be a
+    ground strike; today's 500 ft target lies 52 m above the floor."""
+    return MtcmConfig.altitude_floor_km + far_km * math.sin(math.radians(angle_deg))
+
+
+def _check_target_altitude(altitude_ft: float, far_km: float, angle_deg: float) -> None:
+    lowest = lowest_target_altitude_km(far_km, angle_deg)
+    require(altitude_ft * FT_TO_M / 1000.0 >= lowest, "--env.mtcm-hold-target-altitude-ft", altitude_ft,
+            f"at least {math.ceil(lowest * 1000.0 / FT_TO_M)} ft: the {MtcmConfig.altitude_floor_km:g} km floor plus the "
+            f"final cone's depth below the target, {far_km:g} km x sin {angle_deg:g} deg = {lowest - MtcmConfig.altitude_floor_km:.3f} km")
 
 
 @dataclass(frozen=True)

@@ -332,7 +332,8 @@ def _build(cfg: TrainConfig, env) -> tuple[Any, StepwiseCurriculum]:
     learner = make_learner(
         agent_cfg, tuple(env.observation_space.shape), int(np.prod(env.action_space.shape)), cfg.seed,
         update_schedule=agent_cfg.sac.update_schedule, learning_starts=agent_cfg.sac.learning_starts,
-        mission=cfg.mission, success_ends=cfg.env.mtcm_success_ends, cone_reward=cfg.env.mtcm_cone_reward, **hold_kw,
+        mission=cfg.mission, success_ends=cfg.env.mtcm_success_ends, cone_reward=cfg.env.mtcm_cone_reward,
+        failure_reward=cfg.env.failure_reward, cone_min_km=cfg.env.mtcm_cone_min_km or 0.0, **hold_kw,
     )
     if agent_cfg.stepwise_curriculum:
         curriculum = StepwiseCurriculum(schedule, agent_cfg.success_score)
@@ -415,7 +416,7 @@ def _run_episode(env, learner, curriculum: StepwiseCurriculum, cfg: TrainConfig,
     learner.set_criterion(criterion)
     learner.set_final_goal(final_goal)
     # What the learner trains on; the score below stays the environment's (the paper's units).
-    to_learner = RewardScale(learner.cfg.reward_scale, learner.cfg.shaping_scale)
+    to_learner = RewardScale.of(learner.cfg, cfg.env.failure_reward)
 
     def act(obs, info):
         action = learner.act(obs)

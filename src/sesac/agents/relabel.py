@@ -21,16 +21,16 @@ import numpy as np
 
 from sesac.agents.reward_scale import RewardScale
 from sesac.envs.criteria import MtcmCriterion
-from sesac.envs.rewards import (HOLD_RELABEL_FIELDS, MTCM_RELABEL_FIELDS, PAM_RELABEL_FIELDS, hold_relabel, mtcm_relabel,
-                                pam_relabel)
+from sesac.envs.rewards import (FAILURE_REWARD, HOLD_RELABEL_FIELDS, MTCM_RELABEL_FIELDS, PAM_RELABEL_FIELDS, hold_relabel,
+                                mtcm_relabel, pam_relabel)
 from sesac.missions import MTCM, PAM, Mission
 from sesac.missions import mission as _mission
 
 
 class Relabeler(NamedTuple):
     """How one mission's steps are judged again: its record fields, how many steps a judgement
-    reads, whether a success ends the episode (MTCM's ``success_ends`` option), and the learner's
-    reward scale (what a batch's rewards are judged in)."""
+    reads, whether a success ends the episode (MTCM's ``success_ends`` option), the learner's
+    reward scale (what a batch's rewards are judged in), and MTCM's cone options."""
 
     mission: Mission
     fields: tuple[str, ...]
@@ -38,6 +38,12 @@ class Relabeler(NamedTuple):
     success_ends: bool = True
     reward: RewardScale = RewardScale()
     cone_reward: str = "every"
+    cone_min_km: float = 0.0
+    """the environment's ``cone_min_km``: a cone step pays only at D >= it (0: the paper's)"""
+
+    def _scales(self, scaled: bool) -> tuple[float, float, float]:
+        """(scale, shaping, failure reward) of a judgement: the learner's, or the environment's."""
+        return (self.reward.scale, self.reward.shaping, self.reward.failure) if scaled else (1.0, 1.0, FAILURE_REWARD)
 
     def criterion_vector(self, criterion) -> np.ndarray:
         """The criterion as the float32 vector :meth:`judge` reads (PAM: radius; MTCM: distance, angle)."""
@@ -51,11 +57,11 @@ class Relabeler(NamedTuple):
         """(reward, terminated) of steps from their records: ``history[..., j, :]`` the step and
         those before it (oldest first), ``valid[..., j]`` whether each lies in the episode. The
         rewards are the environment's, or with ``scaled`` the learner's (:attr:`reward`)."""
-        scale, shaping = (self.reward.scale, self.reward.shaping) if scaled else (1.0, 1.0)
+        scale, shaping, failure = self._scales(scaled)
         if not self.mission.chase:
-            return pam_relabel(history[..., -1, :], criterion[0], xp, scale, shaping)
+            return pam_relabel(history[..., -1, :], criterion[0], xp, scale, shaping, failure)
         return mtcm_relabel(history, valid, criterion[0], criterion[1], xp, self.success_ends, scale, shaping,
-                            self.cone_reward)
+                            self.cone_reward, failure, self.cone_min_km)
 
     def gather(self, records, pos, slots, xp=np):
         """(history, valid) of the transitions at ``slots`` of a buffer's ring (records per slot,
@@ -78,11 +84,11 @@ class Relabeler(NamedTuple):
 
 
 def for_mission(mission: str | Mission, hold_steps: int = MtcmCriterion.hold_steps, success_ends: bool = True,
-                reward: RewardScale = RewardScale(), cone_reward: str = "every") -> Relabeler:
+                reward: RewardScale = RewardScale(), cone_reward: str = "every", cone_min_km: float = 0.0) -> Relabeler:
     """The relabeler of ``mission`` (a :class:`~sesac.missions.Mission` or its name; MTCM's streak
     of ``hold_steps``, and whether its success ends the episode, as the environment's
     ``success_ends``; PAM's always does), its batches' rewards scaled as ``reward`` says, its cone
-    paid as the environment's ``cone_reward``.
+    paid as the environment's ``cone_reward`` and ``cone_min_km``.
 
     The records suffice under every environment option: each step's failure is recorded as the
     environment's overshoot and AA readings judged it, and neither depends on the criterion."""
@@ -94,7 +100,8 @@ def for_mission(mission: str | Mission, hold_steps: int = MtcmCriterion.hold_ste
         if not success_ends:
             raise ValueError("PAM's success always ends the episode (success_ends=False is MTCM's option)")
         return Relabeler(PAM, PAM_RELABEL_FIELDS, 1, True, reward)
-    return Relabeler(MTCM, MTCM_RELABEL_FIELDS, int(hold_steps), bool(success_ends), reward, cone_reward)
+    return Relabeler(MTCM, MTCM_RELABEL_FIELDS, int(hold_steps), bool(success_ends), reward, cone_reward,
+                     float(cone_min_km))
 
 
 class HoldRelabeler(Relabeler):
@@ -118,9 +125,9 @@ class HoldRelabeler(Relabeler):
 
     def judge(self, history, valid, criterion, xp=np, scaled=False):
         """(reward, terminated) of hold-mode steps (:func:`~sesac.envs.rewards.hold_relabel`)."""
-        scale, shaping = (self.reward.scale, self.reward.shaping) if scaled else (1.0, 1.0)
+        scale, shaping, failure = self._scales(scaled)
         return hold_relabel(history, valid, criterion[0], criterion[1], criterion[2], criterion[3], xp, scale, shaping,
-                            self.success_ends)
+                            self.success_ends, failure)
 
 
 def for_hold(hold_steps: int, reward: RewardScale = RewardScale(), success_ends: bool = True) -> HoldRelabeler:

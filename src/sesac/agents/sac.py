@@ -340,14 +340,18 @@ class SACLearner:
     with ``"step"`` one after every step, each times ``SACConfig.updates_per_step``; none before
     ``learning_starts`` environment steps.
     ``success_ends``: whether the mission's success ends an episode (MTCM's environment option),
-    which a relabeling learner's judgement follows, as it does ``cone_reward`` (MTCM's option).
+    which a relabeling learner's judgement follows, as it does ``cone_reward`` and ``cone_min_km``
+    (MTCM's options). ``failure_reward``: the learner's reward of a failure in place of the
+    environment's −100 (``--env.failure-reward``; None: −100), as the training loop gives it
+    (:meth:`sesac.agents.reward_scale.RewardScale.of`) and a relabeling learner judges it.
     ``hold_steps``: MTCM's hold mode is on (``MtcmConfig.hold_s``), its longest hold in agent
     steps (the schedule's final goal's ``hold_steps``); the judge is then :func:`~sesac.agents.relabel.for_hold`.
     """
 
     def __init__(self, agent_cfg, obs_shape: tuple[int, int], action_dim: int, seed: int, *,
                  update_schedule: str = "episode", learning_starts: int = 1000, mission: str | Mission = PAM,
-                 success_ends: bool = True, cone_reward: str = "every", hold_steps: int | None = None) -> None:
+                 success_ends: bool = True, cone_reward: str = "every", hold_steps: int | None = None,
+                 failure_reward: float | None = None, cone_min_km: float = 0.0) -> None:
         sac_cfg = agent_cfg.sac
         self.cfg = agent_cfg
         self.update_schedule = update_schedule
@@ -368,11 +372,11 @@ class SACLearner:
         self.state = init_state(self.nets, init_key, tuple(obs_shape), sac_cfg.init_alpha,
                                 agent_cfg.network.encoder_init)
         self.rng = np.random.default_rng(np.random.SeedSequence([seed, 0x5AC]))
-        reward = RewardScale(agent_cfg.reward_scale, agent_cfg.shaping_scale)
+        reward = RewardScale.of(agent_cfg, failure_reward)
         # The judge reads the steps' records under the criterion in force: a relabeling learner
         # trains on its judgement; any learner with a positive buffer keeps the records of its
         # positive episodes to log how many of them are successes now (positive_success_share).
-        judge = (for_mission(mission, agent_cfg.curriculum.mtcm.hold_steps, success_ends, reward, cone_reward)
+        judge = (for_mission(mission, agent_cfg.curriculum.mtcm.hold_steps, success_ends, reward, cone_reward, cone_min_km)
                  if sac_cfg.relabel or agent_cfg.positive_buffer else None)
         if judge is not None and hold_steps is not None:  # the chase that holds (MtcmConfig.hold_s)
             if not _mission(mission).chase:

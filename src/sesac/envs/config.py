@@ -134,6 +134,10 @@ class MtcmConfig(FlightConfig):
     """"every": +100 on every step in the cone (the paper's); "streak": +100 a cone step, and a
     step that breaks a streak short of success takes its +100s back, so that only a completed
     streak pays (a variant, not the paper: against farming the cone; needs success_ends)"""
+    cone_min_km: float = 0.0
+    """a cone step pays its +100 only at D >= cone_min_km [km] and counts towards the success at
+    any D (a variant, not the paper: against the pass through the target; 0: the paper's cone;
+    with cone_reward="every" and without hold_s)"""
     hold_s: float | None = None
     """None: the paper's success (hold_steps cone steps in a row). A value [s]: the chase that
     holds (not the paper): success after hold_s seconds in a row in the cone and the range band
@@ -176,6 +180,12 @@ class MtcmConfig(FlightConfig):
             raise ValueError(f"cone_reward must be 'every' or 'streak', got {self.cone_reward!r}")
         if self.cone_reward == "streak" and not self.success_ends:
             raise ValueError("cone_reward='streak' needs success_ends=True (a streak that never ends has no success to keep)")
+        if not 0.0 <= self.cone_min_km < self.criterion.distance_km:
+            raise ValueError(f"cone_min_km must be in [0, the cone's distance {self.criterion.distance_km!r}), "
+                             f"got {self.cone_min_km!r}")
+        if self.cone_min_km > 0.0 and (self.cone_reward != "every" or self.hold_s is not None):
+            raise ValueError("cone_min_km needs cone_reward='every' and no hold_s (the streak's take-back and the "
+                             "hold mode's reward do not read it)")
         if not self.starts.fixed:
             self.starts.check(self.nominal_start, self.altitude_floor_km)
         if self.hold_s is not None:

@@ -8,8 +8,8 @@ from sesac.envs.base import FlightEnv
 from sesac.envs.config import MtcmConfig
 from sesac.missions import MTCM
 from sesac.envs.criteria import MtcmCriterion
-from sesac.envs.rewards import (FAILURE_REWARD, MTCM_CONE_REWARD, distance_reward, failure_reason, hold_distance_reward,
-                                hold_step_reward, in_chase_cone, in_hold_band, los_reward)
+from sesac.envs.rewards import (FAILURE_REWARD, MTCM_CONE_REWARD, cone_step_reward, distance_reward, failure_reason,
+                                hold_distance_reward, hold_step_reward, in_chase_cone, in_hold_band, los_reward)
 from sesac.envs.motions import target_of
 from sesac.envs.target import CirclingTarget, ManeuveringTarget
 from sesac.sim.geometry import RelativeGeometry, segment_closest_distance
@@ -40,7 +40,9 @@ class TargetChaseEnv(FlightEnv):
     ## Rewards (``info["reward/<term>"]``)
     - ``distance``: D_{t−1} − D_t in km, every step.
     - ``los``: 0.3·exp(−½((P−θ)/3°)²) + 0.3·exp(−½((H−ψ)/3°)²), every step.
-    - ``cone``: +100 on every step with D < d, AA < a and HCA < a (the criterion's d and a).
+    - ``cone``: +100 on every step with D < d, AA < a and HCA < a (the criterion's d and a);
+      with ``cone_min_km`` (a variant, not the paper) only at D >= cone_min_km, the success
+      still counting every cone step.
     - ``failure``: −100 below 0.1 km altitude, when AA > 90° (the agent has overtaken the target),
       or when the simulation diverges.
 
@@ -90,8 +92,8 @@ class TargetChaseEnv(FlightEnv):
     ``sesac.envs.make("mtcm", hold_s=30.0)`` or ``gymnasium.make("sesac/TargetChase-v0", hold_s=30.0)``.
 
     ## Version history
-    - v0: first version; the hold mode and the info entries above added as options (the
-      paper's mode flies bit for bit as before).
+    - v0: first version; the hold mode, the info entries above and ``cone_min_km`` added as
+      options (the paper's mode flies bit for bit as before).
     """
 
     reward_terms = ("distance", "los", "cone", "failure")
@@ -112,6 +114,7 @@ class TargetChaseEnv(FlightEnv):
         self._success_ends = self.config.success_ends
         self._horizontal_aa = self.config.aspect_angle == "2d"
         self._streak_cone = self.config.cone_reward == "streak"
+        self._cone_min_km = self.config.cone_min_km
         self._hold_mode = self.config.hold_s is not None
         if self._hold_mode:
             self.reward_terms = self.hold_reward_terms
@@ -170,7 +173,7 @@ class TargetChaseEnv(FlightEnv):
         broken = self._hold
         self._hold = self._hold + 1 if inside else 0
         if inside:
-            cone = MTCM_CONE_REWARD
+            cone = cone_step_reward(geometry.distance_km, self._cone_min_km)
         else:  # "streak": a broken streak gives its cone rewards back
             cone = -MTCM_CONE_REWARD * broken if self._streak_cone else 0.0
         terms = {

@@ -72,6 +72,12 @@ def in_chase_cone(distance_km: float, aa_rad: float, hca_rad: float, criterion: 
     return distance_km < criterion.distance_km and aa_rad < limit and hca_rad < limit
 
 
+def cone_step_reward(distance_km: float, cone_min_km: float = 0.0) -> float:
+    """What a step in MTCM's cone pays: +100, or with a lower bound ``cone_min_km`` on D (an
+    option, not the paper: against the pass through the target) nothing at D < cone_min_km."""
+    return MTCM_CONE_REWARD if distance_km >= cone_min_km else 0.0
+
+
 PAM_RELABEL_FIELDS = ("previous_distance_km", "distance_km", "closest_km", "fails")
 """What a PAM step records so that its success can be judged again under another radius
 (``info["relabel"]``, in this order): the distance before and after the step, the closest
@@ -79,24 +85,25 @@ approach along it (infinite for a diverged step), and 1.0 when the step fails (g
 overshoot as the environment's ``overshoot`` reads it, or divergence) unless it is a success."""
 
 
-def pam_relabel(record, radius_km, xp=np, scale=1.0, shaping_scale=1.0):
+def pam_relabel(record, radius_km, xp=np, scale=1.0, shaping_scale=1.0, failure_reward=FAILURE_REWARD):
     """(reward, terminated) of PAM steps under the radius ``radius_km``, from their records.
 
     ``record[..., k]`` is field k of :data:`PAM_RELABEL_FIELDS`; ``xp`` is ``numpy`` or
     ``jax.numpy``. The same rule as the
     environment: a success (closest approach inside the sphere) earns +500 and the distance up to
     the closest approach and ends the episode; otherwise the distance reward, and −100 with the
-    end of the episode if the step fails. ``scale`` and ``shaping_scale`` give the reward as a
-    learner's :class:`~sesac.agents.reward_scale.RewardScale` sees it.
+    end of the episode if the step fails. ``scale``, ``shaping_scale`` and ``failure_reward`` (in
+    place of −100) give the reward as a learner's :class:`~sesac.agents.reward_scale.RewardScale`
+    sees it.
     """
     prev, dist, closest, fails = (record[..., k] for k in range(4))
     success = closest < radius_km
     fail = (fails > 0.5) & ~success
     if scale == 1.0 and shaping_scale == 1.0:
-        reward = xp.where(success, prev - closest + PAM_SUCCESS_REWARD, prev - dist + xp.where(fail, FAILURE_REWARD, 0.0))
+        reward = xp.where(success, prev - closest + PAM_SUCCESS_REWARD, prev - dist + xp.where(fail, failure_reward, 0.0))
     else:
         shaping = xp.where(success, prev - closest, prev - dist)
-        other = xp.where(success, PAM_SUCCESS_REWARD, xp.where(fail, FAILURE_REWARD, 0.0))
+        other = xp.where(success, PAM_SUCCESS_REWARD, xp.where(fail, failure_reward, 0.0))
         reward = scale * (shaping_scale * shaping + other)
     return reward, success | fail
 
@@ -109,7 +116,7 @@ is rebuilt from the last ``hold_steps`` records."""
 
 
 def mtcm_relabel(history, valid, distance_km, angle_rad, xp=np, success_ends=True, scale=1.0, shaping_scale=1.0,
-                 cone_reward="every"):
+                 cone_reward="every", failure_reward=FAILURE_REWARD, cone_min_km=0.0):
     """(reward, terminated) of MTCM steps under the cone (``distance_km``, ``angle_rad``).
 
     ``history[..., j, k]``: field k of :data:`MTCM_RELABEL_FIELDS` of the step and the
@@ -117,10 +124,12 @@ def mtcm_relabel(history, valid, distance_km, angle_rad, xp=np, success_ends=Tru
     lies before the episode's start. As the environment: +100 for a step in the cone, success
     (the episode's end) once the last ``hold_steps`` steps are all in it, −100 and the end for a
     failing step that is not a success. With ``success_ends=False`` (the environment's option) a
-    success ends nothing and spares no failure: only a failing step ends the episode. ``scale``
-    and ``shaping_scale``: as :func:`pam_relabel`'s. ``cone_reward="streak"`` (the environment's
-    option): a step out of the cone takes back the +100s of the streak it breaks, the in-cone
-    steps just before it (fewer than ``hold_steps``, since a full streak ended the episode).
+    success ends nothing and spares no failure: only a failing step ends the episode. ``scale``,
+    ``shaping_scale`` and ``failure_reward``: as :func:`pam_relabel`'s. ``cone_reward="streak"``
+    (the environment's option): a step out of the cone takes back the +100s of the streak it
+    breaks, the in-cone steps just before it (fewer than ``hold_steps``, since a full streak ended
+    the episode). ``cone_min_km`` (the environment's ``cone_min_km``, with ``"every"`` only): a
+    cone step pays only at D >= it; it counts towards the success all the same.
     """
     inside = (history[..., 2] < distance_km) & (history[..., 3] < angle_rad) & (history[..., 4] < angle_rad) & valid
     now = history[..., -1, :]
@@ -133,12 +142,14 @@ def mtcm_relabel(history, valid, distance_km, angle_rad, xp=np, success_ends=Tru
         before = inside[..., :-1][..., ::-1]  # the steps before this one, newest first
         broken = xp.sum(xp.cumprod(before.astype(history.dtype), axis=-1), axis=-1)
         cone = xp.where(inside[..., -1], MTCM_CONE_REWARD, -MTCM_CONE_REWARD * broken)
+    elif cone_min_km > 0.0:
+        cone = xp.where(inside[..., -1] & (now[..., 2] >= cone_min_km), MTCM_CONE_REWARD, 0.0)
     else:
         cone = xp.where(inside[..., -1], MTCM_CONE_REWARD, 0.0)
     if scale == 1.0 and shaping_scale == 1.0:
-        reward = now[..., 0] + now[..., 1] + cone + xp.where(fail, FAILURE_REWARD, 0.0)
+        reward = now[..., 0] + now[..., 1] + cone + xp.where(fail, failure_reward, 0.0)
     else:
-        reward = scale * (shaping_scale * (now[..., 0] + now[..., 1]) + (cone + xp.where(fail, FAILURE_REWARD, 0.0)))
+        reward = scale * (shaping_scale * (now[..., 0] + now[..., 1]) + (cone + xp.where(fail, failure_reward, 0.0)))
     return reward, (success | fail) if success_ends else fail
 
 
@@ -178,7 +189,7 @@ The hold streak is rebuilt from the last hold_steps records, up to the relabeler
 
 
 def hold_relabel(history, valid, far_km, angle_rad, near_km, hold_steps, xp=np, scale=1.0, shaping_scale=1.0,
-                 success_ends=True):
+                 success_ends=True, failure_reward=FAILURE_REWARD):
     """(reward, terminated) of hold-mode steps under the criterion (far_km, angle_rad, near_km,
     hold_steps).
 
@@ -187,7 +198,8 @@ def hold_relabel(history, valid, far_km, angle_rad, near_km, hold_steps, xp=np, 
     False before the episode's start. As the environment: a hold step (in cone and band, no
     collision) earns HOLD_SCORE / hold_steps; success (the episode's end) once the last hold_steps
     steps are all hold steps; −100 and the end for a failing step that is no success; the closing
-    reward clipped at far_km. ``scale`` and ``shaping_scale``: as :func:`pam_relabel`'s. With
+    reward clipped at far_km. ``scale``, ``shaping_scale`` and ``failure_reward``: as
+    :func:`pam_relabel`'s. With
     ``success_ends=False`` (the environment's option) a success ends nothing and spares no failure.
     """
     prev, dist = history[..., 0], history[..., 1]
@@ -200,7 +212,7 @@ def hold_relabel(history, valid, far_km, angle_rad, near_km, hold_steps, xp=np, 
     fail = (now[..., 5] > 0.5) & ~success if success_ends else now[..., 5] > 0.5
     hold = xp.where(inside[..., -1], HOLD_SCORE / hold_steps, 0.0)
     shaping = xp.maximum(prev[..., -1], far_km) - xp.maximum(dist[..., -1], far_km) + now[..., 2]
-    failure = xp.where(fail, FAILURE_REWARD, 0.0)
+    failure = xp.where(fail, failure_reward, 0.0)
     if scale == 1.0 and shaping_scale == 1.0:
         reward = shaping + hold + failure  # the environment's order of the terms
     else:
