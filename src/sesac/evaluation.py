@@ -142,6 +142,12 @@ def _hold_recorder(cfg) -> HoldRecorder | None:
     return None if cfg.env.mtcm_hold_s is None else HoldRecorder(cfg.env.mtcm_hold_s)
 
 
+def _target_altitude(cfg, env) -> dict[str, float]:
+    """results.json's ``target_altitude_ft`` of a hold run (500 unless --env.mtcm-hold-target-altitude-ft);
+    none in the paper's mode, whose outputs stay as they were."""
+    return {} if cfg.env.mtcm_hold_s is None else {"target_altitude_ft": float(env.unwrapped.config.target_altitude_ft)}
+
+
 def eval_dir(run_dir: Path, out: str | Path | None, suite: str | None = None, actor: str = "final",
              episode: int | None = None, fly_on_s: float | None = None) -> Path:
     """The folder an evaluation of ``run_dir`` writes to: ``out``, or ``run_dir/eval`` (a suite's:
@@ -279,7 +285,7 @@ def _evaluate_into(out_dir: Path, run_dir: Path, cfg, env, final, act, to_env, c
         "action_noise": action_noise,
         "actor": actor,
         **({"checkpoint_episode": checkpoint_ep} if actor == "checkpoint" else {}),
-        "target_altitude_ft": float(env.unwrapped.config.target_altitude_ft),
+        **_target_altitude(cfg, env),
         "success_rate": float(np.mean(successes)),
         "successes": int(np.sum(successes)),
         "mean_score": float(scores_a.mean()),
@@ -333,13 +339,13 @@ def evaluate_suite(run_dir: str | Path, suite: str, episodes: int, out: str | Pa
     out_dir = eval_dir(run_dir, out, suite, actor, episode=checkpoint_ep, fly_on_s=fly_on_s)
     hold = _hold_recorder(cfg)
     # The run's target altitude (--env.mtcm-hold-target-altitude-ft) in every start of the suite.
-    target_altitude_ft = float(env.unwrapped.config.target_altitude_ft)
+    target_altitude_ft = cfg.env.mtcm_hold_target_altitude_ft
     with RunLock(out_dir, "evaluation folder"):  # from the first flight on: a second one is refused at once
         starts = suite_episodes(cfg.mission, suite, episodes, target_altitude_ft)
         outcomes = fly_suite(env, act, starts, final, to_env=to_env, fly_on_s=fly_on_s,
                              on_reset=None if hold is None else hold.reset, on_step=None if hold is None else hold.step)
         summary = {"run_dir": str(run_dir), "mission": cfg.mission, "method": cfg.method, "seed": cfg.seed,
-                   "trained_on": trained_on, "suite": suite, "target_altitude_ft": target_altitude_ft,
+                   "trained_on": trained_on, "suite": suite, **_target_altitude(cfg, env),
                    "actor": actor} | ({"checkpoint_episode": checkpoint_ep} if actor == "checkpoint" else {}) \
             | summarize_suite(outcomes, fly_on_s)
         extra = {}
