@@ -45,8 +45,10 @@ def test_the_target_altitude_reaches_the_env_and_is_checked():
     ):
         with pytest.raises(ValueError, match=match):
             TrainConfig.of("mtcm", "sesac-tuned", bad)
-    with pytest.raises(ValueError, match="^--env.mtcm-hold-target-altitude-ft must be"):
+    with pytest.raises(ValueError, match="^--env.mtcm-hold-target-altitude-ft must be used with --env.mtcm-hold-s"):
         TrainConfig.of("pam", "sesac-tuned", {"env.mtcm_hold_target_altitude_ft": 5000.0})
+    with pytest.raises(ValueError, match="^--env.mtcm-hold-target-altitude-ft must be None with --mission pam"):
+        TrainConfig.of("pam", "sesac-tuned", HOLD | {"env.mtcm_hold_target_altitude_ft": 5000.0})
 
 
 def test_the_cone_bound_reaches_the_env_and_is_checked():

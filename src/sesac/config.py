@@ -392,17 +392,11 @@ class EnvConfig:
     """With --env.mtcm-hold-s: a closest approach under this range [km] is the failure collision.
     None: 0.15."""
     mtcm_hold_target_altitude_ft: float | None = None
-    """With --env.mtcm-hold-s: the target's altitude [ft MSL] in every start, nominal, randomized
-    and maneuvers, and in sesac evaluate's suites (not the paper; at least the floor plus the final
-    cone's depth below the target, 1966 ft). None: 500."""
+    """With --env.mtcm-hold-s: the target's altitude [ft] in every start and suite (not the paper). None: 500."""
     mtcm_cone_min_km: float | None = None
-    """MTCM's cone reward pays its +100 only at a range of at least this [km]; the success still
-    counts every cone step (a variant against the pass through the target, issue 37; with
-    --env.mtcm-cone-reward every, without --env.mtcm-hold-s; MTCM only). None: no bound."""
+    """MTCM's cone step pays +100 only at a range of at least this [km]; the success is unchanged (a variant). None: 0."""
     failure_reward: float | None = None
-    """The learner's reward of a failure (ground, overshoot, collision, divergence) in place of
-    the paper's -100 (not the paper; both missions). The score, R_s, the curriculum and
-    episodes.csv keep the paper's -100 (sesac.agents.reward_scale). None: -100."""
+    """The learner's reward of a failure, the score still counting the paper's -100 (not the paper). None: -100."""
 
     def __post_init__(self) -> None:
         check_rates(self.agent_hz, self.sim_hz, "--env.")

@@ -135,9 +135,7 @@ class MtcmConfig(FlightConfig):
     step that breaks a streak short of success takes its +100s back, so that only a completed
     streak pays (a variant, not the paper: against farming the cone; needs success_ends)"""
     cone_min_km: float = 0.0
-    """a cone step pays its +100 only at D >= cone_min_km [km] and counts towards the success at
-    any D (a variant, not the paper: against the pass through the target; 0: the paper's cone;
-    with cone_reward="every" and without hold_s)"""
+    """a cone step pays +100 only at D >= cone_min_km [km], the success unchanged (a variant, not the paper; 0: none)"""
     hold_s: float | None = None
     """None: the paper's success (hold_steps cone steps in a row). A value [s]: the chase that
     holds (not the paper): success after hold_s seconds in a row in the cone and the range band
