@@ -1,0 +1,102 @@
+version: 2
+mission: pam
+method: sesac-tuned
+episodes: 3000
+seed: 0
+checkpoint_every: 50
+trajectory_every: 100
+progress: false
+fork_from: null
+env:
+  agent_hz: 5
+  sim_hz: 120
+  aircraft: f16
+  starts: nominal
+  wind: none
+  angle_encoding: raw
+  distance_encoding: linear
+  max_time_s: null
+  pam_overshoot: aa
+  mtcm_aspect_angle: 3d
+  mtcm_success_ends: true
+  mtcm_cone_reward: every
+  mtcm_hold_s: null
+  mtcm_hold_band_km: null
+  mtcm_hold_collision_km: null
+agent:
+  algorithm: sac
+  positive_buffer: true
+  cool_down_alpha: true
+  stepwise_curriculum: true
+  gamma: 0.99
+  success_score: 490.0
+  reward_scale: 1.0
+  shaping_scale: 1.0
+  network:
+    hidden_sizes:
+    - 128
+    - 64
+    - 32
+    - 32
+    encoder_channels: 1
+    critic_layer_norm: false
+    encoder_init: mean
+    log_std_min: -20.0
+    log_std_max: 2.0
+  sac:
+    actor_lr: 0.0001
+    critic_lr: 0.0003
+    alpha_lr: 0.001
+    batch_size: 128
+    tau: 0.005
+    init_alpha: 1.0
+    alpha_max: null
+    q_target_max: null
+    target_entropy: null
+    replay_capacity: 600000
+    updates_per_step: 1
+    n_step: 1
+    actor_average: 0.1
+    mirror: 0.0
+    positive_capacity: 100000
+    positive_ratio: 0.75
+    positive_min_size: null
+    cool_down_threshold: 50
+    alpha_cool: 0.01
+    cool_down_mode: cumulative
+    cool_down_counts: every-level
+    critic_lr_final: null
+    relabel: true
+    positive_reset_on_level_up: false
+    update_schedule: episode
+    learning_starts: 1000
+    prior_episodes: 0
+  ppo:
+    learning_rate: 0.0003
+    n_steps: 2048
+    n_epochs: 10
+    minibatch_size: 64
+    clip_range: 0.2
+    gae_lambda: 0.95
+    ent_coef: 0.0
+    vf_coef: 0.5
+    max_grad_norm: 0.5
+    normalize_advantages: true
+    normalize_reward: false
+  curriculum:
+    pam:
+      initial_radius_km: 2.0
+      final_radius_km: 0.1
+      step_km: 0.1
+      n_required: 5
+      window: 10
+    mtcm:
+      initial_distance_km: 3.5
+      final_distance_km: 2.4
+      distance_step_km: 0.1
+      initial_angle_deg: 45.0
+      final_angle_deg: 12.0
+      angle_step_deg: 3.0
+      n_required: 10
+      window: 20
+      hold_steps: 5
