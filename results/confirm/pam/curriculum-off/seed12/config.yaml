@@ -1,0 +1,124 @@
+mission: pam
+method: sac-pc
+episodes: 3000
+seed: 12
+update_schedule: episode
+learning_starts: 1000
+checkpoint_every: 50
+trajectory_every: 100
+progress: false
+fork_from: null
+agent_hz: 5
+sim_hz: 120
+aircraft: f16
+starts: nominal
+wind: none
+angle_encoding: raw
+distance_encoding: linear
+pam_overshoot: aa
+mtcm_aspect_angle: 3d
+mtcm_success_ends: true
+mtcm_cone_reward: every
+max_time_s: null
+positive_ratio: null
+gamma: null
+actor_lr: null
+critic_lr: 0.0003
+replay_capacity: 600000
+batch_size: null
+updates_per_step: 2
+tau: 0.005
+actor_average: 0.1
+positive_min_size: null
+alpha_max: null
+q_target_max: null
+mirror: null
+success_score: null
+reward_scale: null
+shaping_scale: null
+cool_down_threshold: null
+critic_lr_final: null
+alpha_cool: null
+cool_down_mode: null
+cool_down_counts: null
+positive_reset_on_level_up: null
+relabel: true
+curriculum_window: null
+encoder_channels: null
+encoder_init: null
+critic_layer_norm: null
+ppo_n_steps: null
+ppo_normalize_reward: null
+agent:
+  algorithm: sac
+  positive_buffer: true
+  cool_down_alpha: true
+  stepwise_curriculum: false
+  gamma: 0.99
+  success_score: 490.0
+  reward_scale: 1.0
+  shaping_scale: 1.0
+  network:
+    hidden_sizes:
+    - 128
+    - 64
+    - 32
+    - 32
+    encoder_channels: 1
+    critic_layer_norm: false
+    encoder_init: mean
+    log_std_min: -20.0
+    log_std_max: 2.0
+  sac:
+    actor_lr: 0.0001
+    critic_lr: 0.0003
+    alpha_lr: 0.001
+    batch_size: 128
+    tau: 0.005
+    init_alpha: 1.0
+    alpha_max: null
+    q_target_max: null
+    target_entropy: null
+    replay_capacity: 600000
+    updates_per_step: 2
+    actor_average: 0.1
+    mirror: 0.0
+    positive_capacity: 100000
+    positive_ratio: 0.75
+    positive_min_size: null
+    cool_down_threshold: 50
+    alpha_cool: 0.01
+    cool_down_mode: cumulative
+    cool_down_counts: every-level
+    critic_lr_final: null
+    relabel: true
+    positive_reset_on_level_up: false
+  ppo:
+    learning_rate: 0.0003
+    n_steps: 2048
+    n_epochs: 10
+    minibatch_size: 64
+    clip_range: 0.2
+    gae_lambda: 0.95
+    ent_coef: 0.0
+    vf_coef: 0.5
+    max_grad_norm: 0.5
+    normalize_advantages: true
+    normalize_reward: false
+  curriculum:
+    pam:
+      initial_radius_km: 2.0
+      final_radius_km: 0.1
+      step_km: 0.1
+      n_required: 5
+      window: null
+    mtcm:
+      initial_distance_km: 3.5
+      final_distance_km: 2.4
+      distance_step_km: 0.1
+      initial_angle_deg: 45.0
+      final_angle_deg: 12.0
+      angle_step_deg: 3.0
+      n_required: 10
+      window: null
+      hold_steps: 5
